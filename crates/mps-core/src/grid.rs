@@ -1,0 +1,262 @@
+//! Cell-linked-list neighbour search.
+//!
+//! Particles are binned into cubic cells no smaller than the search radius by a counting
+//! sort; a particle's neighbours are then found in the 3^D surrounding cells. The result
+//! is a compressed neighbour list ([`NeighbourList`]) rebuilt every step and shared by
+//! all operators. Construction is parallel over fixed chunks of particles and concatenated
+//! in chunk order, so the list is identical for any number of threads.
+
+use crate::domain::Domain;
+use crate::vecn::{norm2, Vector};
+use rayon::prelude::*;
+
+/// Chunk size used for deterministic parallel construction.
+const CHUNK: usize = 1024;
+
+/// Counting-sorted cell structure.
+#[derive(Clone, Debug)]
+pub struct CellGrid<const D: usize> {
+    origin: Vector<D>,
+    cell: [f64; D],
+    dims: [usize; D],
+    periodic: Option<usize>,
+    /// Start of each cell in `sorted` (length = cells + 1).
+    cell_start: Vec<u32>,
+    /// Particle slots ordered by cell.
+    sorted: Vec<u32>,
+    /// Cell index of each particle.
+    cell_of: Vec<u32>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// Bin `pos` into cells of size ≥ `radius` covering `domain` (plus one cell margin).
+    pub fn build(pos: &[Vector<D>], domain: &Domain<D>, radius: f64) -> Self {
+        let mut origin = [0.0; D];
+        let mut cell = [radius; D];
+        let mut dims = [1usize; D];
+        for k in 0..D {
+            if Some(k) == domain.periodic {
+                let l = domain.extent(k);
+                let n = ((l / radius).floor() as usize).max(1);
+                dims[k] = n;
+                cell[k] = l / n as f64;
+                origin[k] = domain.min[k];
+            } else {
+                origin[k] = domain.min[k] - radius;
+                dims[k] = ((domain.extent(k) + 2.0 * radius) / radius).ceil() as usize + 1;
+            }
+        }
+        let ncell: usize = dims.iter().product();
+        let cell_of: Vec<u32> = pos
+            .par_iter()
+            .with_min_len(CHUNK)
+            .map(|x| {
+                let mut c = 0usize;
+                for k in (0..D).rev() {
+                    let f = ((x[k] - origin[k]) / cell[k]).floor();
+                    let ik = (f.max(0.0) as usize).min(dims[k] - 1);
+                    c = c * dims[k] + ik;
+                }
+                c as u32
+            })
+            .collect();
+        let mut cell_start = vec![0u32; ncell + 1];
+        for &c in &cell_of {
+            cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..ncell {
+            cell_start[c + 1] += cell_start[c];
+        }
+        let mut fill = cell_start.clone();
+        let mut sorted = vec![0u32; pos.len()];
+        for (i, &c) in cell_of.iter().enumerate() {
+            let s = &mut fill[c as usize];
+            sorted[*s as usize] = i as u32;
+            *s += 1;
+        }
+        Self {
+            origin,
+            cell,
+            dims,
+            periodic: domain.periodic,
+            cell_start,
+            sorted,
+            cell_of,
+        }
+    }
+
+    /// Particle slots in cell order: a permutation that improves memory locality.
+    pub fn cell_order(&self) -> Vec<usize> {
+        self.sorted.iter().map(|&i| i as usize).collect()
+    }
+
+    /// Call `f(j)` for every particle in the 3^D cells around particle `i` (including i).
+    #[inline]
+    pub fn for_each_candidate(&self, i: usize, mut f: impl FnMut(usize)) {
+        let mut c = self.cell_of[i] as usize;
+        let mut ic = [0usize; D];
+        for k in 0..D {
+            ic[k] = c % self.dims[k];
+            c /= self.dims[k];
+        }
+        let nk = 3usize.pow(D as u32);
+        'outer: for m in 0..nk {
+            let mut mm = m;
+            let mut cidx = 0usize;
+            // Build the neighbour cell index, most significant axis last.
+            let mut offs = [0i64; D];
+            for o in offs.iter_mut() {
+                *o = (mm % 3) as i64 - 1;
+                mm /= 3;
+            }
+            for k in (0..D).rev() {
+                let mut j = ic[k] as i64 + offs[k];
+                if Some(k) == self.periodic {
+                    let n = self.dims[k] as i64;
+                    if n < 3 && offs[k] != 0 && (n == 1 || offs[k] == 1) {
+                        // Fewer than three cells: avoid visiting a cell twice.
+                        continue 'outer;
+                    }
+                    j = (j + n) % n;
+                } else if j < 0 || j >= self.dims[k] as i64 {
+                    continue 'outer;
+                }
+                cidx = cidx * self.dims[k] + j as usize;
+            }
+            let s = self.cell_start[cidx] as usize;
+            let e = self.cell_start[cidx + 1] as usize;
+            for &j in &self.sorted[s..e] {
+                f(j as usize);
+            }
+        }
+    }
+
+    /// Cell sizes (m).
+    pub fn cell_size(&self) -> [f64; D] {
+        self.cell
+    }
+
+    /// Origin of the cell lattice (m).
+    pub fn origin(&self) -> Vector<D> {
+        self.origin
+    }
+}
+
+/// Compressed list of neighbours within a radius: neighbours of `i` are
+/// `idx[start[i]..start[i+1]]` (excluding `i` itself), in a deterministic order.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    /// Offsets into `idx`, length n + 1.
+    pub start: Vec<u32>,
+    /// Neighbour slots.
+    pub idx: Vec<u32>,
+    /// Search radius used (m).
+    pub radius: f64,
+}
+
+impl NeighbourList {
+    /// All pairs closer than `radius` (minimum image on the periodic axis).
+    pub fn build<const D: usize>(
+        pos: &[Vector<D>],
+        domain: &Domain<D>,
+        grid: &CellGrid<D>,
+        radius: f64,
+    ) -> Self {
+        let r2max = radius * radius;
+        let n = pos.len();
+        let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let lo = c * CHUNK;
+                let hi = (lo + CHUNK).min(n);
+                let mut counts = Vec::with_capacity(hi - lo);
+                let mut idx = Vec::with_capacity((hi - lo) * 32);
+                for i in lo..hi {
+                    let before = idx.len();
+                    let xi = pos[i];
+                    grid.for_each_candidate(i, |j| {
+                        if j != i && norm2(&domain.delta(&xi, &pos[j])) < r2max {
+                            idx.push(j as u32);
+                        }
+                    });
+                    counts.push((idx.len() - before) as u32);
+                }
+                (counts, idx)
+            })
+            .collect();
+        let total: usize = chunks.iter().map(|c| c.1.len()).sum();
+        let mut start = Vec::with_capacity(n + 1);
+        let mut idx = Vec::with_capacity(total);
+        start.push(0u32);
+        for (counts, ids) in chunks {
+            for c in counts {
+                let last = *start.last().unwrap();
+                start.push(last + c);
+            }
+            idx.extend_from_slice(&ids);
+        }
+        Self { start, idx, radius }
+    }
+
+    /// Neighbours of particle `i`.
+    #[inline]
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.idx[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    /// Total number of stored pairs.
+    pub fn pairs(&self) -> usize {
+        self.idx.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn brute<const D: usize>(pos: &[Vector<D>], dom: &Domain<D>, r: f64) -> Vec<Vec<u32>> {
+        (0..pos.len())
+            .map(|i| {
+                let mut v: Vec<u32> = (0..pos.len())
+                    .filter(|&j| j != i && norm2(&dom.delta(&pos[i], &pos[j])) < r * r)
+                    .map(|j| j as u32)
+                    .collect();
+                v.sort();
+                v
+            })
+            .collect()
+    }
+
+    fn check<const D: usize>(periodic: Option<usize>) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut dom = Domain::new([0.0; D], [1.0; D]);
+        dom.periodic = periodic;
+        let pos: Vec<Vector<D>> = (0..600)
+            .map(|_| {
+                let mut x = [0.0; D];
+                for v in x.iter_mut() {
+                    *v = rng.gen::<f64>();
+                }
+                x
+            })
+            .collect();
+        let r = 0.13;
+        let grid = CellGrid::build(&pos, &dom, r);
+        let nl = NeighbourList::build(&pos, &dom, &grid, r);
+        let want = brute(&pos, &dom, r);
+        for (i, w) in want.iter().enumerate() {
+            let mut got = nl.of(i).to_vec();
+            got.sort();
+            assert_eq!(&got, w, "particle {i}");
+        }
+    }
+
+    #[test]
+    fn grid_matches_brute_force_2d_3d_periodic() {
+        check::<2>(None);
+        check::<2>(Some(0));
+        check::<3>(None);
+        check::<3>(Some(1));
+    }
+}

@@ -1,0 +1,456 @@
+//! MPS differential operators on a neighbour list.
+//!
+//! All operators are gathers: each particle's value is computed from its own neighbours
+//! and written only to its own slot, so results do not depend on the thread count.
+//! Notation: x_ij = x_j − x_i, r = |x_ij|, w = w(r, re), n0 the lattice number density.
+
+use crate::domain::Domain;
+use crate::grid::NeighbourList;
+use crate::kernel::{hl_kernel, weight, LatticeConstants, MIN_DISTANCE_FRACTION};
+use crate::params::LaplacianKind;
+use crate::vecn::{invert, mat_vec, norm2, Matrix, Vector};
+use rayon::prelude::*;
+
+/// Minimum parallel work unit (particles).
+pub const MIN_LEN: usize = 512;
+
+/// Positions + neighbour list + domain: everything an operator needs to visit pairs.
+#[derive(Clone, Copy)]
+pub struct Stencil<'a, const D: usize> {
+    /// Particle positions (m).
+    pub pos: &'a [Vector<D>],
+    /// Neighbours within the largest radius.
+    pub nl: &'a NeighbourList,
+    /// Domain (for the periodic minimum image).
+    pub domain: &'a Domain<D>,
+    /// Lattice constants.
+    pub consts: &'a LatticeConstants,
+}
+
+impl<'a, const D: usize> Stencil<'a, D> {
+    /// Visit neighbours j of i closer than `re`: `f(j, x_ij, r)`.
+    #[inline]
+    pub fn pairs(&self, i: usize, re: f64, mut f: impl FnMut(usize, &Vector<D>, f64)) {
+        let xi = &self.pos[i];
+        let re2 = re * re;
+        let rmin = MIN_DISTANCE_FRACTION * self.consts.l0;
+        for &j in self.nl.of(i) {
+            let j = j as usize;
+            let d = self.domain.delta(xi, &self.pos[j]);
+            let r2 = norm2(&d);
+            if r2 < re2 {
+                f(j, &d, r2.sqrt().max(rmin));
+            }
+        }
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True if there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+}
+
+/// Number density n_i = Σ_j w(r_ij, re_nd) over all neighbours.
+pub fn number_density<const D: usize>(st: &Stencil<D>) -> Vec<f64> {
+    let re = st.consts.re_nd;
+    (0..st.len())
+        .into_par_iter()
+        .with_min_len(MIN_LEN)
+        .map(|i| {
+            let mut n = 0.0;
+            st.pairs(i, re, |_, _, r| n += weight(r, re));
+            n
+        })
+        .collect()
+}
+
+/// Inverse moment matrices C_i = [(1/n0) Σ_j w x_ij⊗x_ij / r²]⁻¹ over neighbours with
+/// `include(j)`; where the moment matrix is singular (too few neighbours) the standard
+/// factor d·I is used instead.
+pub fn correction_matrices<const D: usize>(
+    st: &Stencil<D>,
+    include: impl Fn(usize) -> bool + Sync,
+) -> Vec<Matrix<D>> {
+    let re = st.consts.re_nd;
+    let n0 = st.consts.n0;
+    let fallback = {
+        let mut m = [[0.0; D]; D];
+        for (k, row) in m.iter_mut().enumerate() {
+            row[k] = D as f64;
+        }
+        m
+    };
+    (0..st.len())
+        .into_par_iter()
+        .with_min_len(MIN_LEN)
+        .map(|i| {
+            let mut m = [[0.0; D]; D];
+            let mut count = 0;
+            st.pairs(i, re, |j, x, r| {
+                if include(j) {
+                    let w = weight(r, re) / (r * r * n0);
+                    for a in 0..D {
+                        for b in 0..D {
+                            m[a][b] += w * x[a] * x[b];
+                        }
+                    }
+                    count += 1;
+                }
+            });
+            if count < D + 1 {
+                return fallback;
+            }
+            // Reject badly conditioned moments (one-sided neighbourhoods, e.g. a lone
+            // splash particle) — the inverse would amplify noise.
+            match invert(&m) {
+                Some(inv) if inv.iter().flatten().all(|v| v.abs() < 20.0 * D as f64) => inv,
+                _ => fallback,
+            }
+        })
+        .collect()
+}
+
+/// Gradient ⟨∇φ⟩_i = C_i (1/n0) Σ_j (φ_j − φ̂_i) x_ij w / r² over neighbours with
+/// `include(j)`; `reference(i)` gives φ̂_i; `corr` = None means the standard C = d·I.
+pub fn gradient<const D: usize>(
+    st: &Stencil<D>,
+    phi: &[f64],
+    corr: Option<&[Matrix<D>]>,
+    include: impl Fn(usize) -> bool + Sync,
+    reference: impl Fn(usize) -> f64 + Sync,
+    active: impl Fn(usize) -> bool + Sync,
+) -> Vec<Vector<D>> {
+    let re = st.consts.re_nd;
+    let n0 = st.consts.n0;
+    (0..st.len())
+        .into_par_iter()
+        .with_min_len(MIN_LEN)
+        .map(|i| {
+            let mut g = [0.0; D];
+            if !active(i) {
+                return g;
+            }
+            let base = reference(i);
+            st.pairs(i, re, |j, x, r| {
+                if include(j) {
+                    let f = (phi[j] - base) * weight(r, re) / (r * r * n0);
+                    for k in 0..D {
+                        g[k] += f * x[k];
+                    }
+                }
+            });
+            match corr {
+                Some(c) => mat_vec(&c[i], &g),
+                None => {
+                    for v in g.iter_mut() {
+                        *v *= D as f64;
+                    }
+                    g
+                }
+            }
+        })
+        .collect()
+}
+
+/// Divergence ⟨∇·u⟩_i = (d/n0) Σ_j (u_j − u_i)·x_ij w / r² over neighbours with
+/// `include(j)`, for particles with `active(i)`.
+pub fn divergence<const D: usize>(
+    st: &Stencil<D>,
+    u: &[Vector<D>],
+    include: impl Fn(usize) -> bool + Sync,
+    active: impl Fn(usize) -> bool + Sync,
+) -> Vec<f64> {
+    let re = st.consts.re_nd;
+    let c = D as f64 / st.consts.n0;
+    (0..st.len())
+        .into_par_iter()
+        .with_min_len(MIN_LEN)
+        .map(|i| {
+            if !active(i) {
+                return 0.0;
+            }
+            let ui = u[i];
+            let mut s = 0.0;
+            st.pairs(i, re, |j, x, r| {
+                if include(j) {
+                    let mut du = 0.0;
+                    for k in 0..D {
+                        du += (u[j][k] - ui[k]) * x[k];
+                    }
+                    s += du * weight(r, re) / (r * r);
+                }
+            });
+            c * s
+        })
+        .collect()
+}
+
+/// Pair coefficient of a Laplacian model: ⟨∇²φ⟩_i = Σ_j a(r_ij) (φ_j − φ_i).
+#[derive(Clone, Copy, Debug)]
+pub struct LaplacianCoef {
+    kind: LaplacianKind,
+    re: f64,
+    l0: f64,
+    norm: f64,
+}
+
+impl LaplacianCoef {
+    /// Coefficient for `kind` in `D` dimensions with the lattice constants `c`.
+    pub fn new<const D: usize>(kind: LaplacianKind, c: &LatticeConstants) -> Self {
+        let norm = match kind {
+            LaplacianKind::Standard => c.std_lap_norm::<D>(),
+            LaplacianKind::HigherOrder => c.hl_norm,
+        };
+        Self {
+            kind,
+            re: c.re_lap,
+            l0: c.l0,
+            norm,
+        }
+    }
+
+    /// a(r) (1/m²).
+    #[inline]
+    pub fn at(&self, r: f64) -> f64 {
+        self.norm
+            * match self.kind {
+                LaplacianKind::Standard => weight(r, self.re),
+                LaplacianKind::HigherOrder => hl_kernel(r, self.re, self.l0),
+            }
+    }
+
+    /// Radius of the stencil (m).
+    pub fn radius(&self) -> f64 {
+        self.re
+    }
+}
+
+/// Laplacian of a scalar field over neighbours with `include(j)`.
+pub fn laplacian<const D: usize>(
+    st: &Stencil<D>,
+    phi: &[f64],
+    coef: &LaplacianCoef,
+    include: impl Fn(usize) -> bool + Sync,
+) -> Vec<f64> {
+    let re = coef.radius();
+    (0..st.len())
+        .into_par_iter()
+        .with_min_len(MIN_LEN)
+        .map(|i| {
+            let mut s = 0.0;
+            st.pairs(i, re, |j, _, r| {
+                if include(j) {
+                    s += coef.at(r) * (phi[j] - phi[i]);
+                }
+            });
+            s
+        })
+        .collect()
+}
+
+/// Velocity-gradient tensor G_ab = ∂u_a/∂x_b with the corrected gradient (C_i from
+/// [`correction_matrices`]) over neighbours with `include(j)`, for `active(i)`.
+pub fn velocity_gradient<const D: usize>(
+    st: &Stencil<D>,
+    u: &[Vector<D>],
+    corr: &[Matrix<D>],
+    include: impl Fn(usize) -> bool + Sync,
+    active: impl Fn(usize) -> bool + Sync,
+) -> Vec<Matrix<D>> {
+    let re = st.consts.re_nd;
+    let n0 = st.consts.n0;
+    (0..st.len())
+        .into_par_iter()
+        .with_min_len(MIN_LEN)
+        .map(|i| {
+            let mut g = [[0.0; D]; D];
+            if !active(i) {
+                return g;
+            }
+            // m[a][c] = (1/n0) Σ (u_j − u_i)_a x_c w / r²; G = m · C.
+            let mut m = [[0.0; D]; D];
+            st.pairs(i, re, |j, x, r| {
+                if include(j) {
+                    let f = weight(r, re) / (r * r * n0);
+                    for a in 0..D {
+                        let du = (u[j][a] - u[i][a]) * f;
+                        for c in 0..D {
+                            m[a][c] += du * x[c];
+                        }
+                    }
+                }
+            });
+            let c = &corr[i];
+            for a in 0..D {
+                for b in 0..D {
+                    let mut s = 0.0;
+                    for k in 0..D {
+                        s += m[a][k] * c[k][b];
+                    }
+                    g[a][b] = s;
+                }
+            }
+            g
+        })
+        .collect()
+}
+
+/// Shear-rate magnitude γ̇ = sqrt(2 D:D), D = (G + Gᵀ)/2.
+#[inline]
+pub fn shear_rate<const D: usize>(g: &Matrix<D>) -> f64 {
+    let mut s = 0.0;
+    for a in 0..D {
+        for b in 0..D {
+            let d = 0.5 * (g[a][b] + g[b][a]);
+            s += d * d;
+        }
+    }
+    (2.0 * s).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::CellGrid;
+    use crate::vecn::norm;
+    use rand::{Rng, SeedableRng};
+
+    /// A block of lattice points of spacing l0, optionally jittered by ±jitter·l0.
+    fn lattice<const D: usize>(n: usize, l0: f64, jitter: f64, seed: u64) -> Vec<Vector<D>> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let total = n.pow(D as u32);
+        (0..total)
+            .map(|mut c| {
+                let mut x = [0.0; D];
+                for v in x.iter_mut() {
+                    *v = (c % n) as f64 * l0 + jitter * l0 * (2.0 * rng.gen::<f64>() - 1.0);
+                    c /= n;
+                }
+                x
+            })
+            .collect()
+    }
+
+    struct Setup<const D: usize> {
+        pos: Vec<Vector<D>>,
+        dom: Domain<D>,
+        nl: NeighbourList,
+        c: LatticeConstants,
+        centre: Vec<usize>,
+    }
+
+    fn setup<const D: usize>(jitter: f64) -> Setup<D> {
+        let l0 = 0.01;
+        let n = if D == 2 { 21 } else { 11 };
+        let pos = lattice::<D>(n, l0, jitter, 3);
+        let c = LatticeConstants::new::<D>(l0, 2.1 * l0, if D == 2 { 3.1 } else { 2.1 } * l0);
+        let dom = Domain::new([-l0; D], [n as f64 * l0; D]);
+        let grid = CellGrid::build(&pos, &dom, c.re_lap);
+        let nl = NeighbourList::build(&pos, &dom, &grid, c.re_lap);
+        let mid = (n - 1) as f64 * l0 / 2.0;
+        let centre = (0..pos.len())
+            .filter(|&i| {
+                let mut d = pos[i];
+                for v in d.iter_mut() {
+                    *v -= mid;
+                }
+                d.iter().all(|v| v.abs() < mid - 3.5 * l0)
+            })
+            .collect();
+        Setup {
+            pos,
+            dom,
+            nl,
+            c,
+            centre,
+        }
+    }
+
+    fn grad_error<const D: usize>(s: &Setup<D>, corrected: bool) -> f64 {
+        let st = Stencil {
+            pos: &s.pos,
+            nl: &s.nl,
+            domain: &s.dom,
+            consts: &s.c,
+        };
+        let a: Vector<D> = std::array::from_fn(|k| 1.0 + k as f64);
+        let phi: Vec<f64> = s.pos.iter().map(|x| crate::vecn::dot(&a, x)).collect();
+        let corr = correction_matrices(&st, |_| true);
+        let g = gradient(
+            &st,
+            &phi,
+            corrected.then_some(&corr[..]),
+            |_| true,
+            |i| phi[i],
+            |_| true,
+        );
+        s.centre
+            .iter()
+            .map(|&i| norm(&crate::vecn::sub(&g[i], &a)) / norm(&a))
+            .fold(0.0, f64::max)
+    }
+
+    fn lap_error<const D: usize>(s: &Setup<D>, kind: LaplacianKind) -> f64 {
+        let st = Stencil {
+            pos: &s.pos,
+            nl: &s.nl,
+            domain: &s.dom,
+            consts: &s.c,
+        };
+        // φ = |x|² → ∇²φ = 2D.
+        let phi: Vec<f64> = s.pos.iter().map(norm2).collect();
+        let coef = LaplacianCoef::new::<D>(kind, &s.c);
+        let l = laplacian(&st, &phi, &coef, |_| true);
+        let exact = 2.0 * D as f64;
+        // RMS relative error over the interior.
+        let se: f64 = s.centre.iter().map(|&i| (l[i] - exact).powi(2)).sum();
+        (se / s.centre.len() as f64).sqrt() / exact
+    }
+
+    #[test]
+    fn perfect_lattice_gradient_and_laplacian_are_exact() {
+        let s2 = setup::<2>(0.0);
+        assert!(grad_error(&s2, false) < 1e-10);
+        assert!(grad_error(&s2, true) < 1e-10);
+        assert!(lap_error(&s2, LaplacianKind::Standard) < 1e-10);
+        assert!(lap_error(&s2, LaplacianKind::HigherOrder) < 1e-10);
+        let s3 = setup::<3>(0.0);
+        assert!(grad_error(&s3, true) < 1e-10);
+        assert!(lap_error(&s3, LaplacianKind::Standard) < 1e-10);
+        assert!(lap_error(&s3, LaplacianKind::HigherOrder) < 1e-10);
+    }
+
+    #[test]
+    fn jittered_lattice_corrected_gradient_is_exact_standard_is_not() {
+        for (s_std, s_cor) in [
+            (grad_error(&setup::<2>(0.1), false), grad_error(&setup::<2>(0.1), true)),
+            (grad_error(&setup::<3>(0.1), false), grad_error(&setup::<3>(0.1), true)),
+        ] {
+            assert!(s_cor < 1e-10, "corrected gradient error {s_cor}");
+            assert!(s_std > 1e-3, "standard gradient should show its error, got {s_std}");
+        }
+    }
+
+    #[test]
+    fn jittered_lattice_laplacian_error_is_bounded() {
+        // ±10 % jitter: measured RMS errors are recorded in docs/validation.md.
+        for kind in [LaplacianKind::Standard, LaplacianKind::HigherOrder] {
+            let e2 = lap_error(&setup::<2>(0.1), kind);
+            let e3 = lap_error(&setup::<3>(0.1), kind);
+            eprintln!("laplacian {kind:?}: jitter 0.1 rms error 2D {e2:.4} 3D {e3:.4}");
+            assert!(e2 < 0.25 && e3 < 0.25, "{kind:?}: {e2} {e3}");
+        }
+    }
+
+    #[test]
+    fn shear_rate_of_simple_shear() {
+        // u = (γ y, 0): G = [[0, γ], [0, 0]], γ̇ = γ.
+        let g = [[0.0, 3.0], [0.0, 0.0]];
+        assert!((shear_rate::<2>(&g) - 3.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,356 @@
+//! Solver parameters. Every field documents its meaning, unit and default; configs are
+//! TOML with unknown fields refused (`deny_unknown_fields`).
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A parameter outside its allowed range.
+#[derive(Clone, Debug, Error, PartialEq)]
+#[error("invalid parameter `{field}` = {value}: must be {allowed}")]
+pub struct ParamError {
+    /// Dotted field name, e.g. `ppe.rel_tol`.
+    pub field: String,
+    /// Offending value, as text.
+    pub value: String,
+    /// The allowed range, in words.
+    pub allowed: String,
+}
+
+impl ParamError {
+    /// Build an error for `field`.
+    pub fn new(field: &str, value: impl ToString, allowed: &str) -> Self {
+        Self {
+            field: field.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        }
+    }
+}
+
+/// Check `lo < v < hi` (open) or `lo <= v <= hi` (closed), finite.
+pub fn check_range(field: &str, v: f64, lo: f64, hi: f64, closed: bool) -> Result<(), ParamError> {
+    let ok = v.is_finite() && if closed { v >= lo && v <= hi } else { v > lo && v < hi };
+    if ok {
+        Ok(())
+    } else {
+        let allowed = match (closed, hi.is_infinite()) {
+            (false, true) => format!("> {lo}"),
+            (true, true) => format!(">= {lo}"),
+            (false, false) => format!("in ({lo}, {hi})"),
+            (true, false) => format!("in [{lo}, {hi}]"),
+        };
+        Err(ParamError::new(field, v, &allowed))
+    }
+}
+
+/// Laplacian model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LaplacianKind {
+    /// Koshizuka's 2d/(λ n0) Σ (φj − φi) w(r).
+    Standard,
+    /// Khayyer–Gotoh-type kernel re/r³, normalised on the lattice.
+    HigherOrder,
+}
+
+/// Pressure-gradient model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GradientKind {
+    /// Koshizuka's d/n0 Σ (pj − p̂i) x_ij w / r².
+    Standard,
+    /// First-order-consistent: the standard sum premultiplied by the inverse moment
+    /// matrix C_i = [(1/n0) Σ w x_ij⊗x_ij / r²]⁻¹.
+    Corrected,
+}
+
+/// Reference pressure p̂i subtracted in the gradient.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GradientReference {
+    /// p̂i = pi: exact for linear fields (with `corrected`).
+    Own,
+    /// p̂i = min(pi, min_j pj): purely repulsive pair forces (Koshizuka's stabilisation).
+    NeighbourMin,
+}
+
+/// Velocity condition at walls.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallSlip {
+    /// Wall particles carry the wall velocity into the viscous term.
+    NoSlip,
+    /// Wall particles are left out of the viscous term (no tangential stress).
+    FreeSlip,
+}
+
+/// Pressure Poisson equation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpeParams {
+    /// Relative residual tolerance of the CG solve (default 1e-6).
+    pub rel_tol: f64,
+    /// Iteration cap of the CG solve (default 5000).
+    pub max_iter: usize,
+    /// Weight γ of the number-density term in the Tanaka–Masunaga mixed source
+    /// (ρ/Δt) ∇·u* + γ (ρ/Δt²)(n0 − n)/n0; dimensionless in [0, 1] (default 0.01).
+    pub density_weight: f64,
+    /// Artificial compressibility α (1/Pa) adding α ρ/Δt² to the diagonal; keeps the
+    /// matrix SPD when a region has no free surface (default 1e-9).
+    pub compressibility: f64,
+    /// Laplacian model of the PPE (default `higher-order`).
+    pub laplacian: LaplacianKind,
+    /// Set negative pressures to zero before the gradient (default true).
+    pub clamp_negative: bool,
+}
+
+impl Default for PpeParams {
+    fn default() -> Self {
+        Self {
+            rel_tol: 1e-6,
+            max_iter: 5000,
+            density_weight: 0.01,
+            compressibility: 1e-9,
+            laplacian: LaplacianKind::HigherOrder,
+            clamp_negative: true,
+        }
+    }
+}
+
+/// Implicit viscous step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ViscousParams {
+    /// Relative residual tolerance of the CG solve per velocity component (default 1e-8).
+    pub rel_tol: f64,
+    /// Iteration cap (default 5000).
+    pub max_iter: usize,
+    /// Laplacian model of the viscous term (default `standard`).
+    pub laplacian: LaplacianKind,
+}
+
+impl Default for ViscousParams {
+    fn default() -> Self {
+        Self {
+            rel_tol: 1e-8,
+            max_iter: 5000,
+            laplacian: LaplacianKind::Standard,
+        }
+    }
+}
+
+/// Pressure gradient.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GradientParams {
+    /// Gradient model (default `corrected`).
+    pub kind: GradientKind,
+    /// Reference pressure (default `neighbour-min`).
+    pub reference: GradientReference,
+}
+
+impl Default for GradientParams {
+    fn default() -> Self {
+        Self {
+            kind: GradientKind::Corrected,
+            reference: GradientReference::NeighbourMin,
+        }
+    }
+}
+
+/// Free-surface detection.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FreeSurfaceParams {
+    /// Surface if n_i < beta · n0 (dimensionless, default 0.97).
+    pub beta: f64,
+    /// Neighbour-distribution test: also surface if the neighbour count is below
+    /// `count_beta` · N0 (default 0.85) ...
+    pub count_beta: f64,
+    /// ... and the neighbours' centroid is offset by more than `offset_alpha` · l0 from
+    /// the particle (default 0.2).
+    pub offset_alpha: f64,
+}
+
+impl Default for FreeSurfaceParams {
+    fn default() -> Self {
+        Self {
+            beta: 0.97,
+            count_beta: 0.85,
+            offset_alpha: 0.2,
+        }
+    }
+}
+
+/// Particle shifting (Lind et al. 2012 concentration-gradient form).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ShiftingParams {
+    /// Enable shifting (default true).
+    pub enabled: bool,
+    /// Coefficient A in δr = −A l0 |u| Δt ∇C (dimensionless, default 2).
+    pub coefficient: f64,
+    /// Cap on |δr| as a fraction of l0 per step (default 0.1).
+    pub max_fraction: f64,
+}
+
+impl Default for ShiftingParams {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            coefficient: 2.0,
+            max_fraction: 0.1,
+        }
+    }
+}
+
+/// All solver parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SolverParams {
+    /// Initial particle spacing l0 (m, default 0.01).
+    pub spacing: f64,
+    /// Number-density / gradient radius re as a multiple of l0 (default 2.1).
+    pub re_nd_factor: f64,
+    /// Laplacian radius as a multiple of l0 (default: 3.1 in 2-D, 2.1 in 3-D — in 3-D a
+    /// 3.1 l0 stencil has ~120 neighbours and breaks the 1 KiB/particle memory budget).
+    pub re_lap_factor: Option<f64>,
+    /// Gravity / body acceleration vector (m/s², default −9.81 along the last axis).
+    pub gravity: Option<Vec<f64>>,
+    /// Courant number C in Δt = C l0 / max|u| (default 0.2).
+    pub courant: f64,
+    /// Upper bound on Δt (s); default C·sqrt(l0/|g|) (or 1e-3 s without gravity).
+    pub max_dt: Option<f64>,
+    /// Fixed Δt (s), overriding the adaptive step (benchmarks); default none.
+    pub fixed_dt: Option<f64>,
+    /// Reorder particles by cell every this many steps (default 50; 0 = never).
+    pub reorder_interval: u64,
+    /// Velocity condition at walls (default `no-slip`).
+    pub wall_slip: WallSlip,
+    /// Pressure Poisson equation.
+    pub ppe: PpeParams,
+    /// Implicit viscosity.
+    pub viscous: ViscousParams,
+    /// Pressure gradient.
+    pub gradient: GradientParams,
+    /// Free-surface detection.
+    pub free_surface: FreeSurfaceParams,
+    /// Particle shifting.
+    pub shifting: ShiftingParams,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        Self {
+            spacing: 0.01,
+            re_nd_factor: 2.1,
+            re_lap_factor: None,
+            gravity: None,
+            courant: 0.2,
+            max_dt: None,
+            fixed_dt: None,
+            reorder_interval: 50,
+            wall_slip: WallSlip::NoSlip,
+            ppe: PpeParams::default(),
+            viscous: ViscousParams::default(),
+            gradient: GradientParams::default(),
+            free_surface: FreeSurfaceParams::default(),
+            shifting: ShiftingParams::default(),
+        }
+    }
+}
+
+impl SolverParams {
+    /// Laplacian radius factor for dimension `d`.
+    pub fn re_lap_factor_for(&self, d: usize) -> f64 {
+        self.re_lap_factor
+            .unwrap_or(if d == 2 { 3.1 } else { 2.1 })
+    }
+
+    /// Gravity vector in `D` dimensions.
+    pub fn gravity_vec<const D: usize>(&self) -> [f64; D] {
+        let mut g = [0.0; D];
+        match &self.gravity {
+            Some(v) => {
+                for k in 0..D.min(v.len()) {
+                    g[k] = v[k];
+                }
+            }
+            None => g[D - 1] = -9.81,
+        }
+        g
+    }
+
+    /// Refuse impossible values; names the field and the allowed range.
+    pub fn validate(&self, dim: usize) -> Result<(), ParamError> {
+        check_range("spacing", self.spacing, 0.0, f64::INFINITY, false)?;
+        check_range("re_nd_factor", self.re_nd_factor, 1.0, 5.0, false)?;
+        check_range("re_lap_factor", self.re_lap_factor_for(dim), 1.0, 5.0, false)?;
+        if let Some(g) = &self.gravity {
+            if g.len() != dim {
+                return Err(ParamError::new(
+                    "gravity",
+                    format!("{g:?}"),
+                    &format!("a vector of {dim} components"),
+                ));
+            }
+            for &c in g {
+                check_range("gravity", c, -1e4, 1e4, true)?;
+            }
+        }
+        check_range("courant", self.courant, 0.0, 1.0, false)?;
+        if let Some(v) = self.max_dt {
+            check_range("max_dt", v, 0.0, f64::INFINITY, false)?;
+        }
+        if let Some(v) = self.fixed_dt {
+            check_range("fixed_dt", v, 0.0, f64::INFINITY, false)?;
+        }
+        check_range("ppe.rel_tol", self.ppe.rel_tol, 0.0, 1.0, false)?;
+        if self.ppe.max_iter == 0 {
+            return Err(ParamError::new("ppe.max_iter", 0, ">= 1"));
+        }
+        check_range("ppe.density_weight", self.ppe.density_weight, 0.0, 1.0, true)?;
+        check_range("ppe.compressibility", self.ppe.compressibility, 0.0, 1e-3, true)?;
+        check_range("viscous.rel_tol", self.viscous.rel_tol, 0.0, 1.0, false)?;
+        if self.viscous.max_iter == 0 {
+            return Err(ParamError::new("viscous.max_iter", 0, ">= 1"));
+        }
+        check_range("free_surface.beta", self.free_surface.beta, 0.0, 1.0, false)?;
+        check_range("free_surface.count_beta", self.free_surface.count_beta, 0.0, 1.0, true)?;
+        check_range("free_surface.offset_alpha", self.free_surface.offset_alpha, 0.0, 2.0, true)?;
+        check_range("shifting.coefficient", self.shifting.coefficient, 0.0, 100.0, true)?;
+        check_range("shifting.max_fraction", self.shifting.max_fraction, 0.0, 1.0, true)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate_and_bad_values_name_the_field() {
+        SolverParams::default().validate(2).unwrap();
+        let p = SolverParams {
+            courant: 0.0,
+            ..Default::default()
+        };
+        let e = p.validate(2).unwrap_err();
+        assert_eq!(e.field, "courant");
+        assert!(e.to_string().contains("in (0, 1)"));
+        let p = SolverParams {
+            spacing: -1.0,
+            ..Default::default()
+        };
+        assert_eq!(p.validate(3).unwrap_err().field, "spacing");
+    }
+
+    #[test]
+    fn toml_unknown_field_is_refused() {
+        let ok: SolverParams = toml::from_str("courant = 0.3\n[ppe]\nrel_tol = 1e-8\n").unwrap();
+        assert_eq!(ok.courant, 0.3);
+        assert_eq!(ok.ppe.rel_tol, 1e-8);
+        let e = toml::from_str::<SolverParams>("[ppe]\nrel_tolerance = 1e-8\n").unwrap_err();
+        assert!(e.to_string().contains("rel_tolerance"), "{e}");
+    }
+}

@@ -1,0 +1,207 @@
+//! Driving a simulation to its end: monitors, VTU frames, checkpoints, restart.
+//!
+//! A case supplies a [`Probe`] that measures what it needs after every step and decides
+//! when the run is over. The runner writes, under the output directory:
+//! `monitor.csv` (one row per step, [`StepInfo::CSV_HEADER`]), `frames/frame_NNNNN.vtu`
+//! plus `particles.pvd` (if frames are requested) and `checkpoint.bin` (if checkpoints
+//! are requested). A run resumed from `checkpoint.bin` restores the particles, the clock,
+//! the monitors and the probe, and continues bit-identically.
+
+use crate::error::SimError;
+use crate::io::{write_vtu, Checkpoint, CsvTable, PvdIndex};
+use crate::solver::Simulation;
+use crate::step_info::{StepInfo, StepTimings};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Case-specific measurement and stop rule.
+pub trait Probe<const D: usize> {
+    /// Called once before the first step of a fresh run (the initial state).
+    fn start(&mut self, _sim: &Simulation<D>) {}
+    /// Called after every step.
+    fn record(&mut self, sim: &Simulation<D>, info: &StepInfo);
+    /// True when the run should stop (checked after every step).
+    fn finished(&self, sim: &Simulation<D>) -> bool;
+    /// Progress in [0, 1] for the progress bar.
+    fn progress(&self, sim: &Simulation<D>) -> f64;
+    /// State to put in a checkpoint.
+    fn save(&self) -> Value;
+    /// Restore from [`Probe::save`]'s value.
+    fn load(&mut self, v: &Value) -> Result<(), String>;
+}
+
+/// Output options.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Output directory (None: write nothing).
+    pub out_dir: Option<PathBuf>,
+    /// Write a VTU frame every this many seconds of simulated time (None: no frames).
+    pub frame_interval_s: Option<f64>,
+    /// Write a checkpoint every this many steps (None: none).
+    pub checkpoint_interval: Option<u64>,
+    /// Hard cap on steps (None: the probe decides).
+    pub max_steps: Option<u64>,
+    /// Resume from `out_dir/checkpoint.bin`.
+    pub resume: bool,
+}
+
+/// Aggregate statistics of a run.
+#[derive(Clone, Debug, Default)]
+pub struct RunStats {
+    /// Steps taken in this invocation.
+    pub steps: u64,
+    /// Wall-clock time of this invocation (s).
+    pub wall_time_s: f64,
+    /// Summed phase timings.
+    pub timings: StepTimings,
+    /// Mean PPE iterations per step.
+    pub ppe_iterations_mean: f64,
+    /// Mean viscous iterations per step (summed over components).
+    pub viscous_iterations_mean: f64,
+    /// Per-step monitors of the whole run (including before a restart).
+    pub monitors: CsvTable,
+}
+
+fn io_err(path: &Path, source: std::io::Error) -> SimError {
+    SimError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Run `sim` until `probe.finished()`, writing output as configured. `on_step` is called
+/// after every step with the probe's progress (for a progress bar).
+pub fn run<const D: usize>(
+    sim: &mut Simulation<D>,
+    probe: &mut dyn Probe<D>,
+    opts: &RunOptions,
+    on_step: &mut dyn FnMut(f64, &StepInfo),
+) -> Result<RunStats, SimError> {
+    let t0 = Instant::now();
+    let mut monitors = CsvTable::new(&StepInfo::CSV_HEADER);
+    let dir = opts.out_dir.clone();
+    let ckpt_path = dir.as_ref().map(|d| d.join("checkpoint.bin"));
+    let mut next_frame = 0.0;
+    let mut frame_no = 0u64;
+    let mut pvd = dir.as_ref().map(|d| PvdIndex::new(&d.join("frames"), "particles"));
+    if opts.resume {
+        let path = ckpt_path
+            .as_ref()
+            .ok_or_else(|| SimError::Setup("--resume needs an output directory".into()))?;
+        let ck = Checkpoint::<D>::load(path)
+            .map_err(|e| SimError::Setup(format!("cannot resume: {e}")))?;
+        if ck.particles.len() != sim.particles.len() {
+            return Err(SimError::Setup(format!(
+                "cannot resume: checkpoint has {} particles, this case has {}",
+                ck.particles.len(),
+                sim.particles.len()
+            )));
+        }
+        sim.particles = ck.particles;
+        sim.step = ck.step;
+        sim.time_s = ck.time_s;
+        probe
+            .load(&ck.meta["probe"])
+            .map_err(|e| SimError::Setup(format!("cannot resume probe state: {e}")))?;
+        if let Some(rows) = ck.meta["monitors"].as_array() {
+            for r in rows {
+                let row: Vec<f64> = r
+                    .as_array()
+                    .map(|a| a.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
+                    .unwrap_or_default();
+                monitors.push(row);
+            }
+        }
+        next_frame = ck.meta["next_frame_s"].as_f64().unwrap_or(0.0);
+        frame_no = ck.meta["frame_no"].as_u64().unwrap_or(0);
+        if let Some(d) = &dir {
+            let fdir = d.join("frames");
+            if fdir.join("particles.pvd").exists() {
+                let mut idx = PvdIndex::load(&fdir, "particles").map_err(|e| io_err(&fdir, e))?;
+                idx.truncate_after(sim.time_s).map_err(|e| io_err(&fdir, e))?;
+                pvd = Some(idx);
+            }
+        }
+    } else {
+        probe.start(sim);
+    }
+    let mut stats = RunStats::default();
+    let (mut ppe_it, mut visc_it) = (0u64, 0u64);
+    let write_frame = |sim: &Simulation<D>,
+                       pvd: &mut Option<PvdIndex>,
+                       frame_no: &mut u64|
+     -> Result<(), SimError> {
+        if let (Some(d), Some(idx)) = (&dir, pvd.as_mut()) {
+            let name = format!("frame_{:05}.vtu", *frame_no);
+            let path = d.join("frames").join(&name);
+            write_vtu(&path, &sim.particles, sim.time_s).map_err(|e| io_err(&path, e))?;
+            idx.add(sim.time_s, &name).map_err(|e| io_err(&path, e))?;
+            *frame_no += 1;
+        }
+        Ok(())
+    };
+    let maybe_frame = |sim: &Simulation<D>,
+                           pvd: &mut Option<PvdIndex>,
+                           frame_no: &mut u64,
+                           next_frame: &mut f64|
+     -> Result<(), SimError> {
+        if let Some(iv) = opts.frame_interval_s {
+            if sim.time_s + 1e-12 >= *next_frame {
+                write_frame(sim, pvd, frame_no)?;
+                while *next_frame <= sim.time_s + 1e-12 {
+                    *next_frame += iv;
+                }
+            }
+        }
+        Ok(())
+    };
+    if !opts.resume {
+        maybe_frame(sim, &mut pvd, &mut frame_no, &mut next_frame)?;
+    }
+    while !probe.finished(sim) {
+        if let Some(m) = opts.max_steps {
+            if stats.steps >= m {
+                break;
+            }
+        }
+        let info = sim.step()?;
+        stats.steps += 1;
+        stats.timings.add(&info.timings);
+        ppe_it += info.ppe_iterations as u64;
+        visc_it += info.viscous_iterations as u64;
+        monitors.push(info.csv_row());
+        probe.record(sim, &info);
+        maybe_frame(sim, &mut pvd, &mut frame_no, &mut next_frame)?;
+        if let (Some(every), Some(path)) = (opts.checkpoint_interval, &ckpt_path) {
+            if every > 0 && sim.step % every == 0 {
+                let meta = json!({
+                    "probe": probe.save(),
+                    "monitors": monitors.rows(),
+                    "next_frame_s": next_frame,
+                    "frame_no": frame_no,
+                });
+                Checkpoint {
+                    particles: sim.particles.clone(),
+                    step: sim.step,
+                    time_s: sim.time_s,
+                    dt_s: info.dt_s,
+                    meta,
+                }
+                .save(path)
+                .map_err(|e| io_err(path, e))?;
+            }
+        }
+        on_step(probe.progress(sim), &info);
+    }
+    if let Some(d) = &dir {
+        let path = d.join("monitor.csv");
+        monitors.write(&path).map_err(|e| io_err(&path, e))?;
+    }
+    stats.wall_time_s = t0.elapsed().as_secs_f64();
+    let s = stats.steps.max(1) as f64;
+    stats.ppe_iterations_mean = ppe_it as f64 / s;
+    stats.viscous_iterations_mean = visc_it as f64 / s;
+    stats.monitors = monitors;
+    Ok(stats)
+}

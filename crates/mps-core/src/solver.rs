@@ -1,0 +1,437 @@
+//! The semi-implicit time step.
+//!
+//! One step from (xⁿ, uⁿ), all operators evaluated on the configuration xⁿ:
+//! 1. Δt from the Courant number (no viscous limit: viscosity is implicit);
+//! 2. neighbour grid and list (particles reordered by cell every `reorder_interval` steps);
+//! 3. number density, free surface, velocity gradient → shear rate → viscosity μ_i;
+//! 4. implicit viscous step with body force → u* ([`crate::viscous`]);
+//! 5. PPE with the mixed source ([`crate::ppe`]);
+//! 6. uⁿ⁺¹ = u* − Δt/ρ ∇p (corrected gradient by default), xⁿ⁺¹ = xⁿ + Δt uⁿ⁺¹;
+//!    moving walls advance with their prescribed velocity;
+//! 7. particle shifting; periodic wrap; NaN and escape checks.
+
+use crate::boundary::WallMotion;
+use crate::domain::Domain;
+use crate::error::SimError;
+use crate::free_surface;
+use crate::grid::{CellGrid, NeighbourList};
+use crate::kernel::LatticeConstants;
+use crate::operators::{self, Stencil, MIN_LEN};
+use crate::params::{GradientKind, GradientReference, SolverParams};
+use crate::particles::{Kind, Particles};
+use crate::ppe::{self, PpeInput};
+use crate::rheology::Rheology;
+use crate::shifting;
+use crate::step_info::{StepInfo, StepTimings};
+use crate::vecn::{norm, norm2, Vector};
+use crate::viscous::{self, ViscousInput};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// A running simulation.
+pub struct Simulation<const D: usize> {
+    /// Particle state.
+    pub particles: Particles<D>,
+    /// Computational domain.
+    pub domain: Domain<D>,
+    /// Solver parameters.
+    pub params: SolverParams,
+    /// Lattice constants n0, λ, ...
+    pub consts: LatticeConstants,
+    /// Viscosity law.
+    pub rheology: Box<dyn Rheology>,
+    /// Wall motions; wall particles with body id b ≥ 1 follow `motions[b − 1]`.
+    pub motions: Vec<Box<dyn WallMotion<D>>>,
+    /// Simulation time (s).
+    pub time_s: f64,
+    /// Steps taken.
+    pub step: u64,
+    gravity: Vector<D>,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Validate and build. Fails on bad parameters or an empty fluid.
+    pub fn new(
+        particles: Particles<D>,
+        domain: Domain<D>,
+        params: SolverParams,
+        rheology: Box<dyn Rheology>,
+        motions: Vec<Box<dyn WallMotion<D>>>,
+    ) -> Result<Self, SimError> {
+        params.validate(D)?;
+        if particles.count(Kind::Fluid) == 0 {
+            return Err(SimError::Setup("no fluid particles".into()));
+        }
+        let l0 = params.spacing;
+        for k in 0..D {
+            if domain.extent(k) < l0 {
+                return Err(SimError::Setup(format!(
+                    "spacing {l0} m is larger than the domain extent {} m along axis {k}",
+                    domain.extent(k)
+                )));
+            }
+        }
+        let consts = LatticeConstants::new::<D>(
+            l0,
+            params.re_nd_factor * l0,
+            params.re_lap_factor_for(D) * l0,
+        );
+        if let Some(a) = domain.periodic {
+            let need = 2.0 * consts.re_nd.max(consts.re_lap) + l0;
+            if domain.extent(a) < need {
+                return Err(SimError::Setup(format!(
+                    "periodic length {} m along axis {a} must be at least {need} m (2 re + l0)",
+                    domain.extent(a)
+                )));
+            }
+        }
+        for (i, &b) in particles.body.iter().enumerate() {
+            if b as usize > motions.len() {
+                return Err(SimError::Setup(format!(
+                    "particle {i} follows wall body {b}, but only {} motions are given",
+                    motions.len()
+                )));
+            }
+        }
+        for (i, x) in particles.pos.iter().enumerate() {
+            if !domain.contains(x) {
+                return Err(SimError::Setup(format!(
+                    "particle {i} at {x:?} m starts outside the domain"
+                )));
+            }
+        }
+        for (i, &rho) in particles.density.iter().enumerate() {
+            if !(rho > 0.0 && rho.is_finite()) {
+                return Err(SimError::Setup(format!(
+                    "particle {i} has density {rho} kg/m3: must be > 0"
+                )));
+            }
+        }
+        let gravity = params.gravity_vec::<D>();
+        let mut sim = Self {
+            particles,
+            domain,
+            params,
+            consts,
+            rheology,
+            motions,
+            time_s: 0.0,
+            step: 0,
+            gravity,
+        };
+        let n = sim.number_density_now();
+        sim.particles.number_density = n;
+        Ok(sim)
+    }
+
+    /// Body acceleration (m/s²).
+    pub fn gravity(&self) -> Vector<D> {
+        self.gravity
+    }
+
+    fn number_density_now(&self) -> Vec<f64> {
+        let r = self.consts.re_nd.max(self.consts.re_lap);
+        let grid = CellGrid::build(&self.particles.pos, &self.domain, r);
+        let nl = NeighbourList::build(&self.particles.pos, &self.domain, &grid, r);
+        let st = Stencil {
+            pos: &self.particles.pos,
+            nl: &nl,
+            domain: &self.domain,
+            consts: &self.consts,
+        };
+        operators::number_density(&st)
+    }
+
+    /// The time step the next step will use (s).
+    pub fn next_dt(&self) -> f64 {
+        if let Some(dt) = self.params.fixed_dt {
+            return dt;
+        }
+        let p = &self.particles;
+        let vmax = (0..p.len())
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .map(|i| norm2(&p.vel[i]))
+            .reduce(|| 0.0, f64::max)
+            .sqrt();
+        let l0 = self.consts.l0;
+        let c = self.params.courant;
+        let g = norm(&self.gravity);
+        let cap = self.params.max_dt.unwrap_or(if g > 0.0 {
+            c * (l0 / g).sqrt()
+        } else {
+            1e-3
+        });
+        if vmax > 0.0 {
+            (c * l0 / vmax).min(cap)
+        } else {
+            cap
+        }
+    }
+
+    /// Advance one step.
+    pub fn step(&mut self) -> Result<StepInfo, SimError> {
+        let mut tm = StepTimings::default();
+        let t_start = Instant::now();
+        let dt = self.next_dt();
+        let l0 = self.consts.l0;
+        let radius = self.consts.re_nd.max(self.consts.re_lap);
+
+        // 2. Neighbours (+ periodic reordering for locality).
+        let t = Instant::now();
+        let mut grid = CellGrid::build(&self.particles.pos, &self.domain, radius);
+        let ri = self.params.reorder_interval;
+        if ri > 0 && self.step % ri == 0 {
+            let order = grid.cell_order();
+            self.particles.permute(&order);
+            grid = CellGrid::build(&self.particles.pos, &self.domain, radius);
+        }
+        let nl = NeighbourList::build(&self.particles.pos, &self.domain, &grid, radius);
+        tm.neighbour_s = t.elapsed().as_secs_f64();
+
+        // Prescribed wall velocities at mid-step.
+        let t_mid = self.time_s + 0.5 * dt;
+        let wall_vel: Vec<Vector<D>> = self.motions.iter().map(|m| m.velocity(t_mid)).collect();
+        {
+            let p = &mut self.particles;
+            for i in 0..p.len() {
+                if p.kind[i] != Kind::Fluid {
+                    p.vel[i] = match p.body[i] {
+                        0 => [0.0; D],
+                        b => wall_vel[b as usize - 1],
+                    };
+                }
+            }
+        }
+
+        let t_ops = Instant::now();
+        let p = &self.particles;
+        let st = Stencil {
+            pos: &p.pos,
+            nl: &nl,
+            domain: &self.domain,
+            consts: &self.consts,
+        };
+        // 3. Number density, free surface, viscosity.
+        let n = operators::number_density(&st);
+        let surface = free_surface::detect(&st, &n, &self.params.free_surface, |i| {
+            p.kind[i] != Kind::Dummy
+        });
+        let not_dummy = |j: usize| p.kind[j] != Kind::Dummy;
+        let is_fluid = |i: usize| p.kind[i] == Kind::Fluid;
+        let corr = operators::correction_matrices(&st, not_dummy);
+        let newtonian = self.rheology.is_newtonian();
+        let gamma: Vec<f64> = if newtonian {
+            vec![0.0; p.len()]
+        } else {
+            let g = operators::velocity_gradient(&st, &p.vel, &corr, |_| true, is_fluid);
+            g.iter().map(operators::shear_rate).collect()
+        };
+        let time = self.time_s;
+        let rheo = &*self.rheology;
+        let mu: Vec<f64> = (0..p.len())
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .map(|i| {
+                if p.kind[i] == Kind::Fluid {
+                    rheo.viscosity(gamma[i], p.phase[i], time)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        tm.rest_s += t_ops.elapsed().as_secs_f64();
+
+        // 4. Implicit viscous step.
+        let (u_star, vinfo) = viscous::solve(
+            &st,
+            &ViscousInput {
+                kind: &p.kind,
+                density: &p.density,
+                viscosity: &mu,
+                velocity: &p.vel,
+                gravity: self.gravity,
+                dt,
+                slip: self.params.wall_slip,
+            },
+            &self.params.viscous,
+        )
+        .map_err(|e| SimError::Solver {
+            which: "viscous",
+            step: self.step,
+            time_s: self.time_s,
+            source: e,
+        })?;
+        tm.assembly_s += vinfo.assembly_s;
+        tm.viscous_s += vinfo.solve_s;
+
+        // 5. PPE.
+        let t = Instant::now();
+        let div = operators::divergence(&st, &u_star, |_| true, not_dummy);
+        tm.rest_s += t.elapsed().as_secs_f64();
+        let mut pressure = p.pressure.clone();
+        let pinfo = ppe::solve(
+            &st,
+            &PpeInput {
+                kind: &p.kind,
+                density: &p.density,
+                number_density: &n,
+                free_surface: &surface,
+                divergence: &div,
+                dt,
+            },
+            &self.params.ppe,
+            &mut pressure,
+        )
+        .map_err(|e| SimError::Solver {
+            which: "PPE",
+            step: self.step,
+            time_s: self.time_s,
+            source: e,
+        })?;
+        tm.assembly_s += pinfo.assembly_s;
+        tm.ppe_s += pinfo.solve_s;
+
+        // 6. Pressure gradient and update.
+        let t = Instant::now();
+        if self.params.ppe.clamp_negative {
+            pressure.iter_mut().for_each(|v| *v = v.max(0.0));
+        }
+        let pref = self.params.gradient.reference;
+        let pr = &pressure;
+        let reference = |i: usize| match pref {
+            GradientReference::Own => pr[i],
+            GradientReference::NeighbourMin => {
+                let mut m = pr[i];
+                st.pairs(i, st.consts.re_nd, |j, _, _| {
+                    if p.kind[j] != Kind::Dummy {
+                        m = m.min(pr[j]);
+                    }
+                });
+                m
+            }
+        };
+        let c = match self.params.gradient.kind {
+            GradientKind::Corrected => Some(&corr[..]),
+            GradientKind::Standard => None,
+        };
+        let grad = operators::gradient(&st, pr, c, not_dummy, reference, is_fluid);
+        let mut new_vel = u_star;
+        let mut new_pos = p.pos.clone();
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                let f = dt / p.density[i];
+                for k in 0..D {
+                    new_vel[i][k] -= f * grad[i][k];
+                }
+            }
+            for k in 0..D {
+                new_pos[i][k] += dt * new_vel[i][k];
+            }
+        }
+        // 7. Shifting (neighbour list of xⁿ; displacements are ≪ the list radius).
+        if self.params.shifting.enabled {
+            let st_new = Stencil {
+                pos: &new_pos,
+                ..st
+            };
+            let shift = shifting::displacements(
+                &st_new,
+                &p.kind,
+                &surface,
+                &new_vel,
+                dt,
+                &self.params.shifting,
+            );
+            for (x, d) in new_pos.iter_mut().zip(&shift) {
+                for k in 0..D {
+                    x[k] += d[k];
+                }
+            }
+        }
+        let surface_count = surface.iter().filter(|&&s| s).count();
+        // Commit.
+        let p = &mut self.particles;
+        p.vel = new_vel;
+        p.pos = new_pos;
+        p.pressure = pressure;
+        p.number_density = n;
+        p.viscosity = mu;
+        p.shear_rate = gamma;
+        p.free_surface = surface;
+        self.step += 1;
+        self.time_s += dt;
+        for x in p.pos.iter_mut() {
+            self.domain.wrap(x);
+        }
+        // Checks: NaN and escape.
+        for i in 0..p.len() {
+            let bad = |q: &'static str| SimError::NonFinite {
+                quantity: q,
+                step: self.step,
+                time_s: self.time_s,
+                particle: p.id[i],
+            };
+            if p.pos[i].iter().any(|v| !v.is_finite()) {
+                return Err(bad("position"));
+            }
+            if p.vel[i].iter().any(|v| !v.is_finite()) {
+                return Err(bad("velocity"));
+            }
+            if !p.pressure[i].is_finite() {
+                return Err(bad("pressure"));
+            }
+            if !self.domain.contains(&p.pos[i]) {
+                return Err(SimError::Escaped {
+                    step: self.step,
+                    time_s: self.time_s,
+                    particle: p.id[i],
+                    position: p.pos[i].to_vec(),
+                });
+            }
+        }
+        let (ke, vmax) = kinetic(p, l0);
+        tm.rest_s += t.elapsed().as_secs_f64();
+        let total = t_start.elapsed().as_secs_f64();
+        tm.rest_s += (total - tm.total()).max(0.0);
+        Ok(StepInfo {
+            step: self.step,
+            time_s: self.time_s,
+            dt_s: dt,
+            ppe_unknowns: pinfo.unknowns,
+            ppe_iterations: pinfo.iterations,
+            ppe_residual: pinfo.residual,
+            viscous_iterations: vinfo.iterations,
+            viscous_residual: vinfo.residual,
+            kinetic_energy_j: ke,
+            max_speed_m_s: vmax,
+            surface_particles: surface_count,
+            timings: tm,
+        })
+    }
+}
+
+/// Kinetic energy Σ ½ ρ l0^d |u|² (fixed-order chunked sum) and the largest speed of the
+/// fluid.
+pub fn kinetic<const D: usize>(p: &Particles<D>, l0: f64) -> (f64, f64) {
+    let vol = l0.powi(D as i32);
+    let parts: Vec<(f64, f64)> = (0..p.len())
+        .collect::<Vec<_>>()
+        .par_chunks(crate::sparse::CHUNK)
+        .map(|c| {
+            let mut e = 0.0;
+            let mut v: f64 = 0.0;
+            for &i in c {
+                if p.kind[i] == Kind::Fluid {
+                    let s2 = norm2(&p.vel[i]);
+                    e += 0.5 * p.density[i] * vol * s2;
+                    v = v.max(s2);
+                }
+            }
+            (e, v)
+        })
+        .collect();
+    let e = parts.iter().map(|x| x.0).sum();
+    let v = parts.iter().fold(0.0f64, |a, x| a.max(x.1)).sqrt();
+    (e, v)
+}

@@ -1,0 +1,361 @@
+//! Sparse symmetric matrices (CSR) and a Jacobi-preconditioned conjugate-gradient solver.
+//!
+//! All reductions (dot products) are computed over fixed chunks of [`CHUNK`] rows whose
+//! partial sums are added in chunk order, so results are bit-identical for any number of
+//! rayon threads.
+
+use rayon::prelude::*;
+use thiserror::Error;
+
+/// Rows per chunk in parallel loops and reductions (fixed: determinism does not depend on
+/// the thread count).
+pub const CHUNK: usize = 2048;
+
+/// Compressed-sparse-row matrix.
+#[derive(Clone, Debug, Default)]
+pub struct CsrMatrix {
+    /// Row offsets into `col`/`val`, length n + 1.
+    pub row_ptr: Vec<u32>,
+    /// Column indices.
+    pub col: Vec<u32>,
+    /// Values.
+    pub val: Vec<f64>,
+}
+
+impl CsrMatrix {
+    /// Number of rows.
+    pub fn n(&self) -> usize {
+        self.row_ptr.len().saturating_sub(1)
+    }
+
+    /// Number of stored entries.
+    pub fn nnz(&self) -> usize {
+        self.val.len()
+    }
+
+    /// Clear for reuse, keeping allocations.
+    pub fn clear(&mut self) {
+        self.row_ptr.clear();
+        self.col.clear();
+        self.val.clear();
+    }
+
+    /// Diagonal entries (0 where absent).
+    pub fn diagonal(&self) -> Vec<f64> {
+        (0..self.n())
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .map(|i| {
+                let (s, e) = (self.row_ptr[i] as usize, self.row_ptr[i + 1] as usize);
+                (s..e)
+                    .find(|&k| self.col[k] as usize == i)
+                    .map_or(0.0, |k| self.val[k])
+            })
+            .collect()
+    }
+
+    /// y = A x.
+    pub fn spmv(&self, x: &[f64], y: &mut [f64]) {
+        y.par_chunks_mut(CHUNK).enumerate().for_each(|(c, yc)| {
+            let base = c * CHUNK;
+            for (o, yi) in yc.iter_mut().enumerate() {
+                *yi = self.row_dot(base + o, x);
+            }
+        });
+    }
+
+    #[inline]
+    fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
+        let (s, e) = (self.row_ptr[i] as usize, self.row_ptr[i + 1] as usize);
+        let mut acc = 0.0;
+        for k in s..e {
+            acc += self.val[k] * x[self.col[k] as usize];
+        }
+        acc
+    }
+}
+
+/// Deterministic parallel dot product.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let partial: Vec<f64> = a
+        .par_chunks(CHUNK)
+        .zip(b.par_chunks(CHUNK))
+        .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
+        .collect();
+    partial.iter().sum()
+}
+
+/// Conjugate-gradient parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CgParams {
+    /// Stop when ‖b − A x‖₂ ≤ rel_tol · ‖b‖₂ (default 1e-6).
+    pub rel_tol: f64,
+    /// Iteration cap (default 10 000).
+    pub max_iter: usize,
+}
+
+impl Default for CgParams {
+    fn default() -> Self {
+        Self {
+            rel_tol: 1e-6,
+            max_iter: 10_000,
+        }
+    }
+}
+
+/// What a solve did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CgInfo {
+    /// Iterations performed.
+    pub iterations: usize,
+    /// Final relative residual ‖r‖/‖b‖ (recursively updated residual).
+    pub residual: f64,
+}
+
+/// Why a solve failed.
+#[derive(Clone, Copy, Debug, Error, PartialEq)]
+pub enum SolverError {
+    /// The tolerance was not reached within the iteration cap.
+    #[error("CG did not converge: relative residual {residual:.3e} after {iterations} iterations")]
+    NotConverged {
+        /// Iterations performed.
+        iterations: usize,
+        /// Relative residual reached.
+        residual: f64,
+    },
+    /// NaN/∞ appeared, or the matrix is not positive definite.
+    #[error("CG breakdown after {iterations} iterations (matrix not SPD or non-finite values)")]
+    Breakdown {
+        /// Iterations performed.
+        iterations: usize,
+    },
+}
+
+/// Solve A x = b for SPD `a` with Jacobi-preconditioned CG, starting from `x` (warm start).
+pub fn pcg(
+    a: &CsrMatrix,
+    b: &[f64],
+    x: &mut [f64],
+    params: &CgParams,
+) -> Result<CgInfo, SolverError> {
+    let n = a.n();
+    assert_eq!(b.len(), n);
+    assert_eq!(x.len(), n);
+    let bnorm = dot(b, b).sqrt();
+    if !bnorm.is_finite() {
+        return Err(SolverError::Breakdown { iterations: 0 });
+    }
+    if bnorm == 0.0 {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        return Ok(CgInfo::default());
+    }
+    let inv_diag: Vec<f64> = a
+        .diagonal()
+        .into_iter()
+        .map(|d| if d > 0.0 { 1.0 / d } else { 1.0 })
+        .collect();
+    let mut r = vec![0.0; n];
+    a.spmv(x, &mut r);
+    r.par_iter_mut()
+        .zip(b.par_iter())
+        .for_each(|(ri, bi)| *ri = bi - *ri);
+    let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(r, m)| r * m).collect();
+    let mut p = z.clone();
+    let mut q = vec![0.0; n];
+    let mut rz = dot(&r, &z);
+    let mut rnorm = dot(&r, &r).sqrt();
+    let target = params.rel_tol * bnorm;
+    let mut it = 0;
+    while rnorm > target {
+        if it >= params.max_iter {
+            return Err(SolverError::NotConverged {
+                iterations: it,
+                residual: rnorm / bnorm,
+            });
+        }
+        // q = A p and p·q in one pass.
+        let pq_parts: Vec<f64> = q
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .map(|(c, qc)| {
+                let base = c * CHUNK;
+                let mut acc = 0.0;
+                for (o, qi) in qc.iter_mut().enumerate() {
+                    *qi = a.row_dot(base + o, &p);
+                    acc += *qi * p[base + o];
+                }
+                acc
+            })
+            .collect();
+        let pq: f64 = pq_parts.iter().sum();
+        if !(pq > 0.0) || !pq.is_finite() {
+            return Err(SolverError::Breakdown { iterations: it });
+        }
+        let alpha = rz / pq;
+        // x += αp, r −= αq, z = M⁻¹ r, and the two reductions in one pass.
+        let parts: Vec<(f64, f64)> = x
+            .par_chunks_mut(CHUNK)
+            .zip(r.par_chunks_mut(CHUNK))
+            .zip(z.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(c, ((xc, rc), zc))| {
+                let base = c * CHUNK;
+                let (mut s_rz, mut s_rr) = (0.0, 0.0);
+                for o in 0..xc.len() {
+                    let k = base + o;
+                    xc[o] += alpha * p[k];
+                    rc[o] -= alpha * q[k];
+                    zc[o] = rc[o] * inv_diag[k];
+                    s_rz += rc[o] * zc[o];
+                    s_rr += rc[o] * rc[o];
+                }
+                (s_rz, s_rr)
+            })
+            .collect();
+        let (mut rz_new, mut rr) = (0.0, 0.0);
+        for (a1, a2) in parts {
+            rz_new += a1;
+            rr += a2;
+        }
+        let beta = rz_new / rz;
+        rz = rz_new;
+        rnorm = rr.sqrt();
+        if !rnorm.is_finite() {
+            return Err(SolverError::Breakdown { iterations: it });
+        }
+        p.par_chunks_mut(CHUNK)
+            .zip(z.par_chunks(CHUNK))
+            .for_each(|(pc, zc)| {
+                for (pi, zi) in pc.iter_mut().zip(zc) {
+                    *pi = zi + beta * *pi;
+                }
+            });
+        it += 1;
+    }
+    Ok(CgInfo {
+        iterations: it,
+        residual: rnorm / bnorm,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 1-D Laplacian with Dirichlet ends plus a shift: SPD, known solution.
+    fn lap1d(n: usize, shift: f64) -> CsrMatrix {
+        let mut m = CsrMatrix::default();
+        m.row_ptr.push(0);
+        for i in 0..n {
+            if i > 0 {
+                m.col.push(i as u32 - 1);
+                m.val.push(-1.0);
+            }
+            m.col.push(i as u32);
+            m.val.push(2.0 + shift);
+            if i + 1 < n {
+                m.col.push(i as u32 + 1);
+                m.val.push(-1.0);
+            }
+            m.row_ptr.push(m.col.len() as u32);
+        }
+        m
+    }
+
+    #[test]
+    fn pcg_solves_spd_system() {
+        let n = 5000;
+        let a = lap1d(n, 1e-3);
+        let xs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.01).sin()).collect();
+        let mut b = vec![0.0; n];
+        a.spmv(&xs, &mut b);
+        let mut x = vec![0.0; n];
+        let info = pcg(
+            &a,
+            &b,
+            &mut x,
+            &CgParams {
+                rel_tol: 1e-10,
+                max_iter: 20_000,
+            },
+        )
+        .unwrap();
+        assert!(info.residual <= 1e-10);
+        let err = x.iter().zip(&xs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-5, "max error {err}");
+        // Warm start from the solution: zero iterations.
+        let info2 = pcg(&a, &b, &mut x, &CgParams::default()).unwrap();
+        assert_eq!(info2.iterations, 0);
+    }
+
+    #[test]
+    fn pcg_reports_non_convergence() {
+        let a = lap1d(2000, 0.0);
+        let b = vec![1.0; 2000];
+        let mut x = vec![0.0; 2000];
+        let e = pcg(
+            &a,
+            &b,
+            &mut x,
+            &CgParams {
+                rel_tol: 1e-12,
+                max_iter: 5,
+            },
+        )
+        .unwrap_err();
+        assert!(matches!(e, SolverError::NotConverged { iterations: 5, .. }));
+    }
+
+    #[test]
+    fn dot_is_thread_count_independent() {
+        let v: Vec<f64> = (0..100_000).map(|i| ((i * 7919) % 1000) as f64 * 1e-3 + 1e-9).collect();
+        let d1 = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| dot(&v, &v));
+        let d2 = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| dot(&v, &v));
+        assert_eq!(d1.to_bits(), d2.to_bits());
+    }
+}
+
+impl CsrMatrix {
+    /// Assemble an `n`-row matrix in parallel: `row(i, &mut entries)` pushes the
+    /// (column, value) pairs of row i. Chunks are concatenated in order, so the result is
+    /// identical for any thread count.
+    pub fn from_rows(n: usize, row: impl Fn(usize, &mut Vec<(u32, f64)>) + Sync) -> Self {
+        let parts: Vec<(Vec<u32>, Vec<u32>, Vec<f64>)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let lo = c * CHUNK;
+                let hi = (lo + CHUNK).min(n);
+                let mut lens = Vec::with_capacity(hi - lo);
+                let mut cols = Vec::new();
+                let mut vals = Vec::new();
+                let mut buf = Vec::new();
+                for i in lo..hi {
+                    buf.clear();
+                    row(i, &mut buf);
+                    lens.push(buf.len() as u32);
+                    for &(cidx, v) in &buf {
+                        cols.push(cidx);
+                        vals.push(v);
+                    }
+                }
+                (lens, cols, vals)
+            })
+            .collect();
+        let nnz: usize = parts.iter().map(|p| p.1.len()).sum();
+        let mut m = CsrMatrix {
+            row_ptr: Vec::with_capacity(n + 1),
+            col: Vec::with_capacity(nnz),
+            val: Vec::with_capacity(nnz),
+        };
+        m.row_ptr.push(0);
+        for (lens, cols, vals) in parts {
+            for l in lens {
+                let last = *m.row_ptr.last().unwrap();
+                m.row_ptr.push(last + l);
+            }
+            m.col.extend_from_slice(&cols);
+            m.val.extend_from_slice(&vals);
+        }
+        m
+    }
+}

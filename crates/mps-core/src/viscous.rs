@@ -1,0 +1,147 @@
+//! Implicit viscous step with per-particle viscosity.
+//!
+//! Solves, for every fluid particle i and each velocity component,
+//!
+//!   (ρ_i/Δt) u*_i − Σ_j a_ij μ_ij (u*_j − u*_i) = (ρ_i/Δt) uⁿ_i + ρ_i g
+//!
+//! with a_ij the Laplacian pair coefficient and μ_ij = 2 μ_i μ_j/(μ_i + μ_j) the harmonic
+//! mean (a wall neighbour takes μ_i). Wall and dummy neighbours carry the prescribed wall
+//! velocity to the right-hand side (no-slip) or are left out (free-slip). The matrix is
+//! symmetric and strictly diagonally dominant, hence SPD for any μ ratio and any Δt —
+//! there is no viscous time-step limit. Each component is solved by Jacobi-PCG,
+//! warm-started from uⁿ + Δt g.
+
+use crate::operators::{LaplacianCoef, Stencil};
+use crate::params::{ViscousParams, WallSlip};
+use crate::particles::Kind;
+use crate::sparse::{pcg, CgParams, CsrMatrix, SolverError};
+use crate::vecn::Vector;
+
+/// What the viscous solve did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ViscousInfo {
+    /// CG iterations summed over the velocity components.
+    pub iterations: usize,
+    /// Largest final relative residual over the components.
+    pub residual: f64,
+    /// Assembly time (s).
+    pub assembly_s: f64,
+    /// Solve time (s).
+    pub solve_s: f64,
+}
+
+/// Inputs of one viscous solve, indexed by particle slot.
+pub struct ViscousInput<'a, const D: usize> {
+    /// Particle kinds.
+    pub kind: &'a [Kind],
+    /// Densities (kg/m³).
+    pub density: &'a [f64],
+    /// Dynamic viscosities (Pa·s).
+    pub viscosity: &'a [f64],
+    /// Velocities uⁿ (fluid) and prescribed wall velocities (walls, dummies) (m/s).
+    pub velocity: &'a [Vector<D>],
+    /// Body acceleration (m/s²).
+    pub gravity: Vector<D>,
+    /// Time step (s).
+    pub dt: f64,
+    /// Wall condition.
+    pub slip: WallSlip,
+}
+
+#[inline]
+fn harmonic(a: f64, b: f64) -> f64 {
+    if a + b > 0.0 {
+        2.0 * a * b / (a + b)
+    } else {
+        0.0
+    }
+}
+
+/// Returns u* for all particles (walls keep their prescribed velocity).
+pub fn solve<const D: usize>(
+    st: &Stencil<D>,
+    input: &ViscousInput<D>,
+    params: &ViscousParams,
+) -> Result<(Vec<Vector<D>>, ViscousInfo), SolverError> {
+    let t0 = std::time::Instant::now();
+    let n = st.len();
+    let dt = input.dt;
+    let mut out: Vec<Vector<D>> = input.velocity.to_vec();
+    let fluid: Vec<usize> = (0..n).filter(|&i| input.kind[i] == Kind::Fluid).collect();
+    let all_inviscid = fluid.iter().all(|&i| input.viscosity[i] == 0.0);
+    for &i in &fluid {
+        for k in 0..D {
+            out[i][k] = input.velocity[i][k] + dt * input.gravity[k];
+        }
+    }
+    if all_inviscid || fluid.is_empty() {
+        return Ok((out, ViscousInfo::default()));
+    }
+    let coef = LaplacianCoef::new::<D>(params.laplacian, st.consts);
+    let re = coef.radius();
+    let mut row_of = vec![u32::MAX; n];
+    for (r, &i) in fluid.iter().enumerate() {
+        row_of[i] = r as u32;
+    }
+    let walls_in = input.slip == WallSlip::NoSlip;
+    let m = fluid.len();
+    let matrix = CsrMatrix::from_rows(m, |row, entries| {
+        let i = fluid[row];
+        let mu_i = input.viscosity[i];
+        let mut diag = input.density[i] / dt;
+        entries.push((row as u32, 0.0));
+        st.pairs(i, re, |j, _, r| {
+            let b = match input.kind[j] {
+                Kind::Fluid => coef.at(r) * harmonic(mu_i, input.viscosity[j]),
+                _ if walls_in => coef.at(r) * mu_i,
+                _ => return,
+            };
+            diag += b;
+            if input.kind[j] == Kind::Fluid {
+                entries.push((row_of[j], -b));
+            }
+        });
+        entries[0].1 = diag;
+    });
+    // Right-hand sides, one per component: ρ uⁿ/Δt + ρ g + Σ_wall b u_wall.
+    let mut rhs = vec![vec![0.0; m]; D];
+    for (row, &i) in fluid.iter().enumerate() {
+        let rho = input.density[i];
+        let mut wall = [0.0; D];
+        if walls_in {
+            let mu_i = input.viscosity[i];
+            st.pairs(i, re, |j, _, r| {
+                if input.kind[j] != Kind::Fluid {
+                    let b = coef.at(r) * mu_i;
+                    for k in 0..D {
+                        wall[k] += b * input.velocity[j][k];
+                    }
+                }
+            });
+        }
+        for k in 0..D {
+            rhs[k][row] = rho / dt * input.velocity[i][k] + rho * input.gravity[k] + wall[k];
+        }
+    }
+    let assembly_s = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let mut info = ViscousInfo {
+        assembly_s,
+        ..Default::default()
+    };
+    let cg = CgParams {
+        rel_tol: params.rel_tol,
+        max_iter: params.max_iter,
+    };
+    for (k, b) in rhs.iter().enumerate() {
+        let mut x: Vec<f64> = fluid.iter().map(|&i| out[i][k]).collect();
+        let r = pcg(&matrix, b, &mut x, &cg)?;
+        info.iterations += r.iterations;
+        info.residual = info.residual.max(r.residual);
+        for (row, &i) in fluid.iter().enumerate() {
+            out[i][k] = x[row];
+        }
+    }
+    info.solve_s = t1.elapsed().as_secs_f64();
+    Ok((out, info))
+}

@@ -1,0 +1,142 @@
+//! `slurry-mps bench`: throughput on fixed cases.
+
+use anyhow::{bail, Result};
+use clap::Args;
+use mps_core::cases::dambreak::{front, DamBreakConfig};
+use mps_core::runner::{run as run_sim, Probe};
+use mps_core::step_info::StepInfo;
+use mps_core::{Simulation, SolverParams};
+use serde_json::{json, Value};
+
+/// Arguments of `bench`.
+#[derive(Args)]
+pub struct BenchArgs {
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Run only this case: dambreak2d-peer, dambreak2d-peer-tight, dambreak3d.
+    #[arg(long, value_name = "NAME")]
+    case: Option<String>,
+    /// Steps per case (default: 400 for the peer case, 100 for 3-D).
+    #[arg(long, value_name = "N")]
+    steps: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+}
+
+struct Steps(u64);
+impl<const D: usize> Probe<D> for Steps {
+    fn record(&mut self, _: &Simulation<D>, _: &StepInfo) {}
+    fn finished(&self, sim: &Simulation<D>) -> bool {
+        sim.step >= self.0
+    }
+    fn progress(&self, sim: &Simulation<D>) -> f64 {
+        sim.step as f64 / self.0 as f64
+    }
+    fn save(&self) -> Value {
+        json!(self.0)
+    }
+    fn load(&mut self, v: &Value) -> Result<(), String> {
+        self.0 = v.as_u64().ok_or("bad")?;
+        Ok(())
+    }
+}
+
+fn measure<const D: usize>(name: &str, mut sim: Simulation<D>, steps: u64) -> Result<Value> {
+    let mut probe = Steps(steps);
+    let stats = run_sim(&mut sim, &mut probe, &Default::default(), &mut |_, _| {})?;
+    let n = sim.particles.len();
+    let t = &stats.timings;
+    let total = t.total().max(1e-12);
+    Ok(json!({
+        "case": name,
+        "particles": n,
+        "steps": stats.steps,
+        "wall_time_s": stats.wall_time_s,
+        "particle_steps_per_s": n as f64 * stats.steps as f64 / stats.wall_time_s,
+        "ppe_iterations_mean": stats.ppe_iterations_mean,
+        "viscous_iterations_mean": stats.viscous_iterations_mean,
+        "ppe_rel_tol": sim.params.ppe.rel_tol,
+        "final_front_m": front(&sim),
+        "threads": rayon::current_num_threads(),
+        "time_split_percent": {
+            "neighbour": 100.0 * t.neighbour_s / total,
+            "assembly": 100.0 * t.assembly_s / total,
+            "ppe": 100.0 * t.ppe_s / total,
+            "viscous": 100.0 * t.viscous_s / total,
+            "rest": 100.0 * t.rest_s / total,
+        },
+    }))
+}
+
+/// The peer case: MPS-Basic's 2-D dam break at l0 = 2.5 mm, fixed Δt = 1e-4 s.
+pub fn peer_case(rel_tol: f64) -> Result<Simulation<2>> {
+    let l0 = 0.0025;
+    let mut p = SolverParams {
+        spacing: l0,
+        fixed_dt: Some(1e-4),
+        gravity: Some(vec![0.0, -9.8]),
+        ..Default::default()
+    };
+    p.ppe.rel_tol = rel_tol;
+    Ok(DamBreakConfig::mps_basic_peer(l0).build::<2>(&p)?)
+}
+
+/// 3-D dam break with about 100,000 particles.
+pub fn case_3d() -> Result<Simulation<3>> {
+    let l0 = 0.01;
+    let cfg = DamBreakConfig {
+        column_width: 0.4,
+        column_height: 0.6,
+        column_depth: 0.3,
+        tank_length: 1.0,
+        tank_height: 0.7,
+        ..Default::default()
+    };
+    let p = SolverParams {
+        spacing: l0,
+        fixed_dt: Some(2e-4),
+        ..Default::default()
+    };
+    Ok(cfg.build::<3>(&p)?)
+}
+
+/// Entry point.
+pub fn run(a: BenchArgs) -> Result<()> {
+    if let Some(n) = a.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
+    }
+    let names = ["dambreak2d-peer", "dambreak2d-peer-tight", "dambreak3d"];
+    let selected: Vec<&str> = match &a.case {
+        Some(c) if names.contains(&c.as_str()) => vec![names[names.iter().position(|n| n == c).unwrap()]],
+        Some(c) => bail!("unknown bench case `{c}`; known: {}", names.join(", ")),
+        None => names.to_vec(),
+    };
+    let mut out = serde_json::Map::new();
+    for name in selected {
+        let v = match name {
+            "dambreak2d-peer" => measure(name, peer_case(SolverParams::default().ppe.rel_tol)?, a.steps.unwrap_or(400))?,
+            "dambreak2d-peer-tight" => measure(name, peer_case(1e-10)?, a.steps.unwrap_or(400))?,
+            _ => measure(name, case_3d()?, a.steps.unwrap_or(100))?,
+        };
+        if !a.json {
+            println!(
+                "{:<24} {:>8} particles {:>5} steps {:>8.2} s  {:>10.0} particle-steps/s  PPE {:>6.1} it  visc {:>5.1} it",
+                name,
+                v["particles"],
+                v["steps"],
+                v["wall_time_s"].as_f64().unwrap_or(0.0),
+                v["particle_steps_per_s"].as_f64().unwrap_or(0.0),
+                v["ppe_iterations_mean"].as_f64().unwrap_or(0.0),
+                v["viscous_iterations_mean"].as_f64().unwrap_or(0.0),
+            );
+            println!("{:<24} time split %: {}", "", v["time_split_percent"]);
+        }
+        out.insert(name.to_string(), v);
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&Value::Object(out))?);
+    }
+    Ok(())
+}

@@ -1,0 +1,248 @@
+//! `slurry-mps validate <case>`: the solver against references produced by others.
+
+use crate::common::{load_config, progress, write_csv, write_summary, SimOpts};
+use anyhow::{bail, Result};
+use clap::{Args, Subcommand};
+use mps_core::cases::{dambreak, hydrostatic, poiseuille};
+use mps_core::runner::{run as run_sim, Probe, RunStats};
+use mps_core::{Simulation, SolverParams};
+use serde_json::json;
+
+/// Arguments of `validate`.
+#[derive(Args)]
+pub struct ValidateArgs {
+    #[command(subcommand)]
+    case: Case,
+}
+
+#[derive(Subcommand)]
+enum Case {
+    /// Dam break (water column a × 2a) against Martin & Moyce (1952): surge front Z(T).
+    Dambreak {
+        /// Dimension (2 or 3).
+        #[arg(long, default_value_t = 2)]
+        dim: usize,
+        #[command(flatten)]
+        sim: SimOpts,
+    },
+    /// Water column at rest: pressure against ρ g (z_s − z), 2-D or 3-D.
+    Hydrostatic {
+        /// Dimension (2 or 3).
+        #[arg(long, default_value_t = 2)]
+        dim: usize,
+        #[command(flatten)]
+        sim: SimOpts,
+    },
+    /// Periodic plane Poiseuille flow of a bi-viscosity Bingham fluid vs the exact profile.
+    Poiseuille {
+        /// Ratio μ_y/η of unyielded to plastic viscosity (dimensionless, > 1).
+        #[arg(long, value_name = "R")]
+        viscosity_ratio: Option<f64>,
+        #[command(flatten)]
+        sim: SimOpts,
+    },
+}
+
+/// Entry point.
+pub fn run(args: ValidateArgs) -> Result<()> {
+    match args.case {
+        Case::Dambreak { dim, sim } => match dim {
+            2 => dam::<2>(&sim),
+            3 => dam::<3>(&sim),
+            _ => bail!("--dim must be 2 or 3, got {dim}"),
+        },
+        Case::Hydrostatic { dim, sim } => match dim {
+            2 => hydro::<2>(&sim),
+            3 => hydro::<3>(&sim),
+            _ => bail!("--dim must be 2 or 3, got {dim}"),
+        },
+        Case::Poiseuille {
+            viscosity_ratio,
+            sim,
+        } => pois(&sim, viscosity_ratio),
+    }
+}
+
+fn solver_with_spacing(mut s: SolverParams, opts: &SimOpts) -> SolverParams {
+    if let Some(l0) = opts.spacing {
+        s.spacing = l0;
+    }
+    s
+}
+
+/// Run with a progress bar.
+pub fn drive<const D: usize>(
+    sim: &mut Simulation<D>,
+    probe: &mut dyn Probe<D>,
+    opts: &SimOpts,
+    label: &str,
+) -> Result<RunStats> {
+    let ro = opts.run_options()?;
+    let pb = progress(opts.quiet, label);
+    let stats = run_sim(sim, probe, &ro, &mut |f, info| {
+        pb.set_position((f * 1000.0) as u64);
+        if info.step % 20 == 0 {
+            pb.set_message(format!(
+                "step {} t={:.4}s ppe {} it",
+                info.step, info.time_s, info.ppe_iterations
+            ));
+        }
+    })?;
+    pb.finish_and_clear();
+    Ok(stats)
+}
+
+fn stats_json(stats: &RunStats, particles: usize, sim_steps: u64) -> serde_json::Value {
+    json!({
+        "particles": particles,
+        "steps": sim_steps,
+        "wall_time_s": stats.wall_time_s,
+        "ppe_iterations_mean": stats.ppe_iterations_mean,
+        "viscous_iterations_mean": stats.viscous_iterations_mean,
+        "particle_steps_per_s": particles as f64 * stats.steps as f64 / stats.wall_time_s.max(1e-12),
+        "time_split_s": {
+            "neighbour": stats.timings.neighbour_s,
+            "assembly": stats.timings.assembly_s,
+            "ppe": stats.timings.ppe_s,
+            "viscous": stats.timings.viscous_s,
+            "rest": stats.timings.rest_s,
+        },
+    })
+}
+
+fn merge(a: &mut serde_json::Value, b: serde_json::Value) {
+    if let (Some(a), serde_json::Value::Object(b)) = (a.as_object_mut(), b) {
+        a.extend(b);
+    }
+}
+
+fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
+    opts.init_threads()?;
+    let default_spacing = if D == 2 { 0.0025 } else { 0.01 };
+    let cfg = load_config::<dambreak::DamBreakConfig>(
+        opts.config.as_deref(),
+        SolverParams {
+            spacing: default_spacing,
+            ..Default::default()
+        },
+    )?;
+    let solver = solver_with_spacing(cfg.solver, opts);
+    let case = cfg.case;
+    let mut sim = case.build::<D>(&solver)?;
+    let g = mps_core::vecn::norm(&sim.gravity());
+    let ts = case.time_scale(g);
+    let mut probe = dambreak::FrontProbe {
+        series: Vec::new(),
+        end_s: case.end_t_dimensionless * ts,
+    };
+    let stats = drive(&mut sim, &mut probe, opts, &format!("dambreak {D}D"))?;
+    let a = case.column_width;
+    let cmp = dambreak::compare(&probe.series, a, g, case.compare_up_to_t);
+    let rows: Vec<Vec<f64>> = probe
+        .series
+        .iter()
+        .map(|&(t, f)| vec![t, f, t / ts, f / a])
+        .collect();
+    write_csv(opts.out.as_deref(), "front.csv", &["t_s", "front_m", "T", "Z"], &rows)?;
+    let mut summary = json!({
+        "case": "dambreak",
+        "dim": D,
+        "spacing_m": solver.spacing,
+        "column_width_m": a,
+        "max_front_error_percent": cmp.max_front_error_percent,
+        "compared_up_to_T": case.compare_up_to_t,
+        "comparison": cmp.points.iter().map(|p| json!({"T": p.0, "Z_measured": p.1, "Z_simulated": p.2, "error_percent": p.3})).collect::<Vec<_>>(),
+        "final_front_m": probe.series.last().map(|x| x.1),
+    });
+    merge(&mut summary, stats_json(&stats, sim.particles.len(), sim.step));
+    write_summary(opts.out.as_deref(), &summary)?;
+    println!("Dam break {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall", solver.spacing, sim.particles.len(), sim.step, stats.wall_time_s);
+    println!("  Martin & Moyce (1952), a = {a} m: surge front Z = z/a at T = t sqrt(2g/a)");
+    println!("  {:>6} {:>10} {:>10} {:>8}", "T", "Z exp", "Z MPS", "err %");
+    for p in &cmp.points {
+        println!("  {:>6.3} {:>10.3} {:>10.3} {:>8.2}", p.0, p.1, p.2, p.3);
+    }
+    println!("  max front error (T <= {}): {:.2} %", case.compare_up_to_t, cmp.max_front_error_percent);
+    Ok(())
+}
+
+fn hydro<const D: usize>(opts: &SimOpts) -> Result<()> {
+    opts.init_threads()?;
+    let default_spacing = if D == 2 { 0.01 } else { 0.02 };
+    let cfg = load_config::<hydrostatic::HydrostaticConfig>(
+        opts.config.as_deref(),
+        SolverParams {
+            spacing: default_spacing,
+            ..Default::default()
+        },
+    )?;
+    let solver = solver_with_spacing(cfg.solver, opts);
+    let case = cfg.case;
+    let mut sim = case.build::<D>(&solver)?;
+    let mut probe = hydrostatic::PressureProbe {
+        end_s: case.end_time,
+        average_from_s: case.end_time * (1.0 - case.average_fraction),
+        ..Default::default()
+    };
+    let stats = drive(&mut sim, &mut probe, opts, &format!("hydrostatic {D}D"))?;
+    let res = hydrostatic::evaluate(&sim, &probe, &case);
+    let rows: Vec<Vec<f64>> = res.profile.iter().map(|p| vec![p.0, p.1, p.2]).collect();
+    write_csv(opts.out.as_deref(), "pressure_profile.csv", &["depth_m", "pressure_pa", "exact_pa"], &rows)?;
+    let mut summary = json!({
+        "case": "hydrostatic",
+        "dim": D,
+        "spacing_m": solver.spacing,
+        "pressure_error_percent": res.pressure_error_percent,
+        "wall_pressure_error_percent": res.wall_pressure_error_percent,
+        "surface_level_m": res.surface_level_m,
+        "final_max_speed_m_s": res.final_max_speed_m_s,
+        "kinetic_energy_max_j": res.kinetic_energy_max_j,
+        "kinetic_energy_final_j": res.kinetic_energy_final_j,
+    });
+    merge(&mut summary, stats_json(&stats, sim.particles.len(), sim.step));
+    write_summary(opts.out.as_deref(), &summary)?;
+    println!("Hydrostatic column {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall", solver.spacing, sim.particles.len(), sim.step, stats.wall_time_s);
+    println!("  layer pressure error (depth >= {} H): {:.2} %", case.min_depth_fraction, res.pressure_error_percent);
+    println!("  bottom wall pressure error: {:.2} %", res.wall_pressure_error_percent);
+    println!("  final max speed {:.2e} m/s, kinetic energy max {:.3e} J -> final {:.3e} J", res.final_max_speed_m_s, res.kinetic_energy_max_j, res.kinetic_energy_final_j);
+    Ok(())
+}
+
+fn pois(opts: &SimOpts, ratio: Option<f64>) -> Result<()> {
+    opts.init_threads()?;
+    let cfg = load_config::<poiseuille::PoiseuilleConfig>(
+        opts.config.as_deref(),
+        SolverParams {
+            spacing: 0.0005,
+            ..Default::default()
+        },
+    )?;
+    let solver = solver_with_spacing(cfg.solver, opts);
+    let mut case = cfg.case;
+    if let Some(r) = ratio {
+        case.viscosity_ratio = r;
+    }
+    let mut sim = case.build(&solver)?;
+    let mut probe = poiseuille::SteadyProbe { end_s: case.end_time };
+    let stats = drive(&mut sim, &mut probe, opts, "poiseuille")?;
+    let res = poiseuille::evaluate(&sim, &case);
+    let rows: Vec<Vec<f64>> = res.profile.iter().map(|p| vec![p.0, p.1, p.2]).collect();
+    write_csv(opts.out.as_deref(), "profile.csv", &["y_m", "u_m_s", "exact_m_s"], &rows)?;
+    let dt_mean = case.end_time / sim.step.max(1) as f64;
+    let mut summary = json!({
+        "case": "poiseuille",
+        "spacing_m": solver.spacing,
+        "viscosity_ratio": case.viscosity_ratio,
+        "l2_error_percent": res.l2_error_percent,
+        "l2_error_vs_ideal_bingham_percent": res.l2_error_vs_ideal_bingham_percent,
+        "cross_flow_ratio": res.cross_flow_ratio,
+        "dt_mean_s": dt_mean,
+    });
+    merge(&mut summary, stats_json(&stats, sim.particles.len(), sim.step));
+    write_summary(opts.out.as_deref(), &summary)?;
+    println!("Bingham Poiseuille, mu_y/eta = {}, l0 = {} m, {} steps (mean dt {:.3e} s), {:.1} s wall", case.viscosity_ratio, solver.spacing, sim.step, dt_mean, stats.wall_time_s);
+    println!("  L2 error vs exact bi-viscosity profile: {:.3} %", res.l2_error_percent);
+    println!("  L2 error vs ideal Bingham profile:      {:.3} %", res.l2_error_vs_ideal_bingham_percent);
+    println!("  mean viscous CG iterations per step: {:.1}", stats.viscous_iterations_mean);
+    Ok(())
+}

@@ -1,0 +1,145 @@
+//! Options and helpers shared by the simulation commands.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use mps_core::io::write_atomic;
+use mps_core::runner::RunOptions;
+use serde::de::DeserializeOwned;
+use std::path::{Path, PathBuf};
+
+/// Options every simulation command accepts.
+#[derive(Args, Clone, Debug)]
+pub struct SimOpts {
+    /// Output directory: summary.json, CSV series, frames/ (VTU + .pvd), checkpoint.bin.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// TOML config with optional [solver] and [case] tables (unknown fields are errors).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Particle spacing l0 in metres (overrides the config).
+    #[arg(long, value_name = "M")]
+    pub spacing: Option<f64>,
+    /// Write a VTU frame every S seconds of simulated time (needs --out).
+    #[arg(long, value_name = "S")]
+    pub frames_every: Option<f64>,
+    /// Write checkpoint.bin every N steps (needs --out).
+    #[arg(long, value_name = "N")]
+    pub checkpoint_every: Option<u64>,
+    /// Continue from DIR/checkpoint.bin (DIR given by --out).
+    #[arg(long)]
+    pub resume: bool,
+    /// Stop after N steps of this invocation (for testing restarts).
+    #[arg(long, value_name = "N")]
+    pub max_steps: Option<u64>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl SimOpts {
+    /// Runner options.
+    pub fn run_options(&self) -> Result<RunOptions> {
+        if self.out.is_none() && (self.frames_every.is_some() || self.checkpoint_every.is_some() || self.resume) {
+            anyhow::bail!("--frames-every, --checkpoint-every and --resume need --out DIR");
+        }
+        if let Some(f) = self.frames_every {
+            if !(f > 0.0 && f.is_finite()) {
+                anyhow::bail!("--frames-every must be > 0 seconds, got {f}");
+            }
+        }
+        if let Some(d) = &self.out {
+            std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+        }
+        Ok(RunOptions {
+            out_dir: self.out.clone(),
+            frame_interval_s: self.frames_every,
+            checkpoint_interval: self.checkpoint_every,
+            max_steps: self.max_steps,
+            resume: self.resume,
+        })
+    }
+
+    /// Install the rayon thread pool.
+    pub fn init_threads(&self) -> Result<()> {
+        if let Some(n) = self.threads {
+            if n == 0 {
+                anyhow::bail!("--threads must be >= 1");
+            }
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build_global()
+                .context("configuring threads")?;
+        }
+        Ok(())
+    }
+}
+
+/// A config file: `[solver]` (mps_core::SolverParams) and `[case]` (case-specific).
+#[derive(serde::Deserialize, Default)]
+#[serde(deny_unknown_fields, bound(deserialize = "C: DeserializeOwned + Default"))]
+pub struct ConfigFile<C> {
+    /// Solver parameters.
+    #[serde(default)]
+    pub solver: mps_core::SolverParams,
+    /// Case parameters.
+    #[serde(default)]
+    pub case: C,
+}
+
+/// Load a config file, or defaults (with `default_solver`) if none is given.
+pub fn load_config<C: DeserializeOwned + Default>(
+    path: Option<&Path>,
+    default_solver: mps_core::SolverParams,
+) -> Result<ConfigFile<C>> {
+    match path {
+        None => Ok(ConfigFile {
+            solver: default_solver,
+            case: C::default(),
+        }),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            toml::from_str(&text).with_context(|| format!("in config {}", p.display()))
+        }
+    }
+}
+
+/// A progress bar on stderr (hidden with --quiet).
+pub fn progress(quiet: bool, label: &str) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(1000);
+    pb.set_style(
+        ProgressStyle::with_template("{prefix} [{elapsed_precise}] {wide_bar} {percent:>3}% {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    pb.set_prefix(label.to_string());
+    pb
+}
+
+/// Write `value` as pretty JSON to DIR/summary.json (atomically), if --out was given.
+pub fn write_summary(out: Option<&Path>, value: &serde_json::Value) -> Result<()> {
+    if let Some(d) = out {
+        let path = d.join("summary.json");
+        let text = serde_json::to_string_pretty(value)? + "\n";
+        write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// Write a CSV file atomically.
+pub fn write_csv(out: Option<&Path>, name: &str, header: &[&str], rows: &[Vec<f64>]) -> Result<()> {
+    if let Some(d) = out {
+        let mut t = mps_core::io::CsvTable::new(header);
+        for r in rows {
+            t.push(r.clone());
+        }
+        let path = d.join(name);
+        t.write(&path).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,52 @@
+//! # slurry: the cement–bentonite domain layer of slurry-mps
+//!
+//! `mps-core` knows about particles, kernels and time steps; this crate knows
+//! about cement–bentonite backfill slurries: what goes into them, how they age
+//! and how the laboratory tests of the reference paper are set up. It turns a
+//! recipe into the material numbers a particle simulation needs.
+//!
+//! The reference is Inazumi, Tazuke & Kashima (2025), *Time-Dependent
+//! Rheological Behavior and MPS Simulation of Cement–Bentonite Slurries with
+//! Hydration Accelerators for Borehole Backfilling Applications*, J. Compos.
+//! Sci. 9(7), 361, doi:10.3390/jcs9070361.
+//!
+//! ## Contents
+//!
+//! * [`mix`]: mix design. A [`mix::Mix`] is a recipe in kg per m³ of slurry
+//!   (cement, bentonite, hydration accelerator, water, with their specific
+//!   gravities); [`mix::Mix::design`] gives absolute volumes, the air-free mix
+//!   density, the closure error of the recipe, w/c and bentonite/water ratios
+//!   and volume fractions, including the paper's "Table 3" convention used to
+//!   seed the multi-component bleeding model.
+//! * [`paper`]: the paper's figures (Tables 1–8, the measurements quoted in
+//!   the text and the known inconsistencies), built into the binary and
+//!   available through [`paper::paper`].
+//!
+//! Planned (not here yet): rheology and its ageing with time (bi-viscosity
+//! Bingham parameters, the paper's Eq. 8/9 fits), the JHS A 313 flow test and
+//! the JSCE F 522 bleeding test set-ups, and the inverse analysis that fits
+//! yield stress and plastic viscosity to measured spread and stoppage time.
+//!
+//! ## Units
+//!
+//! SI inside: masses in kg, volumes in m³, densities in kg/m³, times in s.
+//! Every field whose unit is not obvious says it in its name
+//! (`cement_kg_m3`, `density_kg_m3`, `water_volume_fraction_percent`). The
+//! [`paper`] structs mirror the paper's own units (mm, min, %) and label them
+//! the same way; they offer conversions to SI where a simulation needs them.
+//!
+//! ## Example
+//!
+//! ```
+//! use slurry::mix::paper_case;
+//!
+//! let design = paper_case("Case-2")?.design();
+//! assert!((design.density_kg_m3 - 1191.37).abs() < 0.01);
+//! assert!((design.water_cement_ratio.unwrap() - 3.6266).abs() < 1e-4);
+//! # Ok::<(), slurry::mix::MixError>(())
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod mix;
+pub mod paper;

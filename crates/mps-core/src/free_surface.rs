@@ -1,10 +1,12 @@
 //! Free-surface detection: number density plus neighbour distribution.
 //!
-//! A particle is on the free surface (and gets p = 0 in the PPE) if
-//! n_i < β n0 (Koshizuka's criterion), or if it has fewer than β_N·N0 neighbours
-//! *and* its neighbours' centroid is offset from it by more than α·l0 — the second test
-//! catches surface particles whose number density is raised by local compression, which
-//! the density test alone misses.
+//! A particle is on the free surface (and gets p = 0 in the PPE) if its number density
+//! is low, n_i < β n0 (Koshizuka's criterion), *and* its neighbourhood is one-sided or
+//! sparse: the neighbours' centroid is offset by more than α·l0, or it has fewer than
+//! β_N·N0 neighbours (in the spirit of Khayyer, Gotoh & Shao 2009). The second test
+//! rejects interior particles whose number density dips in a locally disordered region;
+//! setting such a particle to p = 0 makes its neighbours collapse into the hole, which is
+//! the classic route to instability of a column at rest.
 
 use crate::operators::{Stencil, MIN_LEN};
 use crate::params::FreeSurfaceParams;
@@ -28,8 +30,8 @@ pub fn detect<const D: usize>(
             if !candidate(i) {
                 return false;
             }
-            if n[i] < params.beta * c.n0 {
-                return true;
+            if n[i] >= params.beta * c.n0 {
+                return false;
             }
             let mut count = 0usize;
             let mut centroid = [0.0; D];
@@ -39,13 +41,13 @@ pub fn detect<const D: usize>(
                     centroid[k] += x[k];
                 }
             });
-            if (count as f64) < params.count_beta * count0 && count > 0 {
-                for v in centroid.iter_mut() {
-                    *v /= count as f64;
-                }
-                return norm(&centroid) > params.offset_alpha * c.l0;
+            if count == 0 || (count as f64) < params.count_beta * count0 {
+                return true;
             }
-            false
+            for v in centroid.iter_mut() {
+                *v /= count as f64;
+            }
+            norm(&centroid) > params.offset_alpha * c.l0
         })
         .collect()
 }

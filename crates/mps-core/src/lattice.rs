@@ -4,6 +4,8 @@
 //! x = x_w therefore has its first wall layer at x_w − ½ l0 and the adjacent fluid layer
 //! at x_w + ½ l0. The first `wall_layers` layers behind a wall surface are wall
 //! particles (pressure solved); the next `dummy_layers` are dummies (number density only).
+//! Each wall/dummy particle records its distance behind the wall surface
+//! (`Particles::wall_distance`), used by the no-slip velocity mirror.
 
 use crate::particles::{Kind, Particles};
 use crate::vecn::Vector;
@@ -85,7 +87,8 @@ impl<const D: usize> Tank<D> {
                 for k in 0..D {
                     x[k] = self.lo[k] + (idx[k] as f64 + 0.5) * l0;
                 }
-                p.push(x, kind, density);
+                let slot = p.push(x, kind, density);
+                p.wall_distance[slot] = (depth as f64 - 0.5) * l0;
                 added += 1;
             }
             let mut k = 0;
@@ -143,7 +146,8 @@ pub fn slab<const D: usize>(
                 c /= counts[k];
             }
             x[D - 1] = z;
-            p.push(x, kind, density);
+            let slot = p.push(x, kind, density);
+            p.wall_distance[slot] = (layer as f64 + 0.5) * l0;
             added += 1;
         }
     }

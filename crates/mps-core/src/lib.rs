@@ -14,6 +14,7 @@
 
 pub mod boundary;
 pub mod cases;
+pub mod collision;
 pub mod domain;
 pub mod error;
 pub mod free_surface;

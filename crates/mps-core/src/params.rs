@@ -92,8 +92,10 @@ pub struct PpeParams {
     pub rel_tol: f64,
     /// Iteration cap of the CG solve (default 5000).
     pub max_iter: usize,
-    /// Weight γ of the number-density term in the Tanaka–Masunaga mixed source
-    /// (ρ/Δt) ∇·u* + γ (ρ/Δt²)(n0 − n)/n0; dimensionless in [0, 1] (default 0.01).
+    /// Weight β of the divergence term (ρ/Δt) ∇·u* of the source (default 1).
+    pub divergence_weight: f64,
+    /// Weight γ of the number-density term γ (ρ/Δt²)(n0 − n*)/n0 of the source;
+    /// dimensionless in [0, 1] (default 0.01).
     pub density_weight: f64,
     /// Artificial compressibility α (1/Pa) adding α ρ/Δt² to the diagonal; keeps the
     /// matrix SPD when a region has no free surface (default 1e-9).
@@ -109,6 +111,7 @@ impl Default for PpeParams {
         Self {
             rel_tol: 1e-6,
             max_iter: 5000,
+            divergence_weight: 1.0,
             density_weight: 0.01,
             compressibility: 1e-9,
             laplacian: LaplacianKind::HigherOrder,
@@ -162,13 +165,13 @@ impl Default for GradientParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FreeSurfaceParams {
-    /// Surface if n_i < beta · n0 (dimensionless, default 0.97).
+    /// Candidate if n_i < beta · n0 (dimensionless, default 0.97).
     pub beta: f64,
-    /// Neighbour-distribution test: also surface if the neighbour count is below
-    /// `count_beta` · N0 (default 0.85) ...
+    /// A candidate is on the surface if it has fewer than `count_beta` · N0 neighbours
+    /// (default 0.85) ...
     pub count_beta: f64,
-    /// ... and the neighbours' centroid is offset by more than `offset_alpha` · l0 from
-    /// the particle (default 0.2).
+    /// ... or its neighbours' centroid is offset by more than `offset_alpha` · l0 from it
+    /// (default 0.2).
     pub offset_alpha: f64,
 }
 
@@ -204,6 +207,28 @@ impl Default for ShiftingParams {
     }
 }
 
+/// Particle collision model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CollisionParams {
+    /// Enable collisions (default true).
+    pub enabled: bool,
+    /// Collision distance as a fraction of l0 (default 0.5, as MPS-Basic).
+    pub distance: f64,
+    /// Restitution coefficient e in [0, 1] (default 0.2, as MPS-Basic).
+    pub restitution: f64,
+}
+
+impl Default for CollisionParams {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            distance: 0.5,
+            restitution: 0.2,
+        }
+    }
+}
+
 /// All solver parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -219,8 +244,13 @@ pub struct SolverParams {
     pub gravity: Option<Vec<f64>>,
     /// Courant number C in Δt = C l0 / max|u| (default 0.2).
     pub courant: f64,
-    /// Upper bound on Δt (s); default C·sqrt(l0/|g|) (or 1e-3 s without gravity).
+    /// Upper bound on Δt (s); default `gravity_courant`·sqrt(l0/|g|) (1e-3 s without
+    /// gravity). Needed because a fluid at rest has no velocity scale.
     pub max_dt: Option<f64>,
+    /// C_g in the default Δt cap C_g·sqrt(l0/|g|) (default 0.05: at 0.1 a water column
+    /// at rest loses particles through the floor at l0 = 5 and 10 mm; see
+    /// docs/validation.md).
+    pub gravity_courant: f64,
     /// Fixed Δt (s), overriding the adaptive step (benchmarks); default none.
     pub fixed_dt: Option<f64>,
     /// Reorder particles by cell every this many steps (default 50; 0 = never).
@@ -237,6 +267,8 @@ pub struct SolverParams {
     pub free_surface: FreeSurfaceParams,
     /// Particle shifting.
     pub shifting: ShiftingParams,
+    /// Collision model.
+    pub collision: CollisionParams,
 }
 
 impl Default for SolverParams {
@@ -248,6 +280,7 @@ impl Default for SolverParams {
             gravity: None,
             courant: 0.2,
             max_dt: None,
+            gravity_courant: 0.05,
             fixed_dt: None,
             reorder_interval: 50,
             wall_slip: WallSlip::NoSlip,
@@ -256,6 +289,7 @@ impl Default for SolverParams {
             gradient: GradientParams::default(),
             free_surface: FreeSurfaceParams::default(),
             shifting: ShiftingParams::default(),
+            collision: CollisionParams::default(),
         }
     }
 }
@@ -299,6 +333,7 @@ impl SolverParams {
             }
         }
         check_range("courant", self.courant, 0.0, 1.0, false)?;
+        check_range("gravity_courant", self.gravity_courant, 0.0, 1.0, false)?;
         if let Some(v) = self.max_dt {
             check_range("max_dt", v, 0.0, f64::INFINITY, false)?;
         }
@@ -309,6 +344,7 @@ impl SolverParams {
         if self.ppe.max_iter == 0 {
             return Err(ParamError::new("ppe.max_iter", 0, ">= 1"));
         }
+        check_range("ppe.divergence_weight", self.ppe.divergence_weight, 0.0, 1.0, true)?;
         check_range("ppe.density_weight", self.ppe.density_weight, 0.0, 1.0, true)?;
         check_range("ppe.compressibility", self.ppe.compressibility, 0.0, 1e-3, true)?;
         check_range("viscous.rel_tol", self.viscous.rel_tol, 0.0, 1.0, false)?;
@@ -318,6 +354,8 @@ impl SolverParams {
         check_range("free_surface.beta", self.free_surface.beta, 0.0, 1.0, false)?;
         check_range("free_surface.count_beta", self.free_surface.count_beta, 0.0, 1.0, true)?;
         check_range("free_surface.offset_alpha", self.free_surface.offset_alpha, 0.0, 2.0, true)?;
+        check_range("collision.distance", self.collision.distance, 0.0, 1.0, true)?;
+        check_range("collision.restitution", self.collision.restitution, 0.0, 1.0, true)?;
         check_range("shifting.coefficient", self.shifting.coefficient, 0.0, 100.0, true)?;
         check_range("shifting.max_fraction", self.shifting.max_fraction, 0.0, 1.0, true)?;
         Ok(())

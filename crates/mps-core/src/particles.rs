@@ -60,6 +60,9 @@ pub struct Particles<const D: usize> {
     pub viscosity: Vec<f64>,
     /// Shear-rate magnitude sqrt(2 D:D) (1/s).
     pub shear_rate: Vec<f64>,
+    /// Wall and dummy particles: distance behind the wall surface (m), used to mirror
+    /// the fluid velocity for no-slip; 0 for fluid particles (or unknown).
+    pub wall_distance: Vec<f64>,
     /// True if the particle was on the free surface (p = 0) in the last PPE.
     pub free_surface: Vec<bool>,
 }
@@ -79,6 +82,7 @@ impl<const D: usize> Particles<D> {
             number_density: Vec::new(),
             viscosity: Vec::new(),
             shear_rate: Vec::new(),
+            wall_distance: Vec::new(),
             free_surface: Vec::new(),
         }
     }
@@ -107,6 +111,7 @@ impl<const D: usize> Particles<D> {
         self.number_density.push(0.0);
         self.viscosity.push(0.0);
         self.shear_rate.push(0.0);
+        self.wall_distance.push(0.0);
         self.free_surface.push(false);
         i
     }
@@ -134,6 +139,7 @@ impl<const D: usize> Particles<D> {
         apply(&mut self.number_density, order);
         apply(&mut self.viscosity, order);
         apply(&mut self.shear_rate, order);
+        apply(&mut self.wall_distance, order);
         apply(&mut self.free_surface, order);
     }
 

@@ -3,9 +3,11 @@
 //! For every unknown particle i (fluid or wall, not on the free surface, walls only if a
 //! fluid particle is within the Laplacian radius):
 //!
-//!   ⟨∇²p⟩_i − α ρ_i/Δt² p_i = (ρ_i/Δt) ⟨∇·u*⟩_i + γ (ρ_i/Δt²)(n0 − n_i)/n0
+//!   ⟨∇²p⟩_i − α ρ_i/Δt² p_i = β (ρ_i/Δt) ⟨∇·u*⟩_i + γ (ρ_i/Δt²)(n0 − n*_i)/n0
 //!
-//! (Tanaka & Masunaga 2010 mixed source; α the artificial compressibility). Free-surface
+//! evaluated on the predicted configuration x* (β = 0, γ = 0.2 is Koshizuka's
+//! number-density source as in MPS-Basic; β = 1 with small γ is the Tanaka & Masunaga
+//! 2010 mixed source; α the artificial compressibility). Free-surface
 //! particles and walls far from the fluid are Dirichlet p = 0; dummy particles do not
 //! take part. With ⟨∇²p⟩_i = Σ_j a_ij (p_j − p_i) the matrix −(Laplacian) + α ρ/Δt² is
 //! symmetric positive definite, solved by Jacobi-preconditioned CG warm-started from the
@@ -108,7 +110,7 @@ pub fn solve<const D: usize>(
         .iter()
         .map(|&i| {
             let rho = input.density[i];
-            let s = rho / dt * input.divergence[i]
+            let s = params.divergence_weight * rho / dt * input.divergence[i]
                 + params.density_weight * rho / (dt * dt) * (n0 - input.number_density[i]) / n0;
             -s
         })

@@ -1,18 +1,22 @@
 //! The semi-implicit time step.
 //!
-//! One step from (xⁿ, uⁿ), all operators evaluated on the configuration xⁿ:
+//! One step from (xⁿ, uⁿ):
 //! 1. Δt from the Courant number (no viscous limit: viscosity is implicit);
-//! 2. neighbour grid and list (particles reordered by cell every `reorder_interval` steps);
-//! 3. number density, free surface, velocity gradient → shear rate → viscosity μ_i;
-//! 4. implicit viscous step with body force → u* ([`crate::viscous`]);
-//! 5. PPE with the mixed source ([`crate::ppe`]);
-//! 6. uⁿ⁺¹ = u* − Δt/ρ ∇p (corrected gradient by default), xⁿ⁺¹ = xⁿ + Δt uⁿ⁺¹;
+//! 2. neighbour grid and list at xⁿ with a skin (particles reordered by cell every
+//!    `reorder_interval` steps);
+//! 3. velocity gradient → shear rate → viscosity μ_i at xⁿ;
+//! 4. implicit viscous step with body force → u* ([`crate::viscous`]); predictor
+//!    x* = xⁿ + Δt u*;
+//! 5. number density, free surface and PPE at x* ([`crate::ppe`]);
+//! 6. uⁿ⁺¹ = u* − Δt/ρ ∇p at x* (corrected gradient by default), xⁿ⁺¹ = xⁿ + Δt uⁿ⁺¹;
 //!    moving walls advance with their prescribed velocity;
+//!    pairs closer than 0.5 l0 that approach collide inelastically ([`crate::collision`]);
 //! 7. particle shifting; periodic wrap; NaN and escape checks.
 
 use crate::boundary::WallMotion;
 use crate::domain::Domain;
 use crate::error::SimError;
+use crate::collision;
 use crate::free_surface;
 use crate::grid::{CellGrid, NeighbourList};
 use crate::kernel::LatticeConstants;
@@ -27,6 +31,9 @@ use crate::vecn::{norm, norm2, Vector};
 use crate::viscous::{self, ViscousInput};
 use rayon::prelude::*;
 use std::time::Instant;
+
+/// Neighbour-list skin (multiple of l0) covering the predictor displacement.
+pub const SKIN: f64 = 0.5;
 
 /// A running simulation.
 pub struct Simulation<const D: usize> {
@@ -158,7 +165,7 @@ impl<const D: usize> Simulation<D> {
         let c = self.params.courant;
         let g = norm(&self.gravity);
         let cap = self.params.max_dt.unwrap_or(if g > 0.0 {
-            c * (l0 / g).sqrt()
+            self.params.gravity_courant * (l0 / g).sqrt()
         } else {
             1e-3
         });
@@ -175,7 +182,9 @@ impl<const D: usize> Simulation<D> {
         let t_start = Instant::now();
         let dt = self.next_dt();
         let l0 = self.consts.l0;
-        let radius = self.consts.re_nd.max(self.consts.re_lap);
+        // The list is built once at xⁿ with a skin that covers the predictor move, and
+        // reused (distances recomputed, filtered by re) at x* and xⁿ⁺¹.
+        let radius = self.consts.re_nd.max(self.consts.re_lap) + SKIN * l0;
 
         // 2. Neighbours (+ periodic reordering for locality).
         let t = Instant::now();
@@ -212,19 +221,15 @@ impl<const D: usize> Simulation<D> {
             domain: &self.domain,
             consts: &self.consts,
         };
-        // 3. Number density, free surface, viscosity.
-        let n = operators::number_density(&st);
-        let surface = free_surface::detect(&st, &n, &self.params.free_surface, |i| {
-            p.kind[i] != Kind::Dummy
-        });
         let not_dummy = |j: usize| p.kind[j] != Kind::Dummy;
         let is_fluid = |i: usize| p.kind[i] == Kind::Fluid;
-        let corr = operators::correction_matrices(&st, not_dummy);
+        // 3. Shear rate and viscosity at xⁿ.
         let newtonian = self.rheology.is_newtonian();
         let gamma: Vec<f64> = if newtonian {
             vec![0.0; p.len()]
         } else {
-            let g = operators::velocity_gradient(&st, &p.vel, &corr, |_| true, is_fluid);
+            let corr_n = operators::correction_matrices(&st, not_dummy);
+            let g = operators::velocity_gradient(&st, &p.vel, &corr_n, |_| true, is_fluid);
             g.iter().map(operators::shear_rate).collect()
         };
         let time = self.time_s;
@@ -242,7 +247,7 @@ impl<const D: usize> Simulation<D> {
             .collect();
         tm.rest_s += t_ops.elapsed().as_secs_f64();
 
-        // 4. Implicit viscous step.
+        // 4. Implicit viscous step with body force at xⁿ → u*.
         let (u_star, vinfo) = viscous::solve(
             &st,
             &ViscousInput {
@@ -252,6 +257,7 @@ impl<const D: usize> Simulation<D> {
                 velocity: &p.vel,
                 gravity: self.gravity,
                 dt,
+                wall_distance: &p.wall_distance,
                 slip: self.params.wall_slip,
             },
             &self.params.viscous,
@@ -265,8 +271,27 @@ impl<const D: usize> Simulation<D> {
         tm.assembly_s += vinfo.assembly_s;
         tm.viscous_s += vinfo.solve_s;
 
-        // 5. PPE.
+        // Predictor x* = xⁿ + Δt u* (walls move with their prescribed velocity).
         let t = Instant::now();
+        let x_star: Vec<Vector<D>> = p
+            .pos
+            .iter()
+            .zip(&u_star)
+            .map(|(x, u)| {
+                let mut y = *x;
+                for k in 0..D {
+                    y[k] += dt * u[k];
+                }
+                y
+            })
+            .collect();
+        let st = Stencil {
+            pos: &x_star,
+            ..st
+        };
+        // 5. Number density, free surface and PPE at x*.
+        let n = operators::number_density(&st);
+        let surface = free_surface::detect(&st, &n, &self.params.free_surface, not_dummy);
         let div = operators::divergence(&st, &u_star, |_| true, not_dummy);
         tm.rest_s += t.elapsed().as_secs_f64();
         let mut pressure = p.pressure.clone();
@@ -292,7 +317,7 @@ impl<const D: usize> Simulation<D> {
         tm.assembly_s += pinfo.assembly_s;
         tm.ppe_s += pinfo.solve_s;
 
-        // 6. Pressure gradient and update.
+        // 6. Pressure gradient at x* and correction.
         let t = Instant::now();
         if self.params.ppe.clamp_negative {
             pressure.iter_mut().for_each(|v| *v = v.max(0.0));
@@ -311,13 +336,12 @@ impl<const D: usize> Simulation<D> {
                 m
             }
         };
-        let c = match self.params.gradient.kind {
-            GradientKind::Corrected => Some(&corr[..]),
+        let corr = match self.params.gradient.kind {
+            GradientKind::Corrected => Some(operators::correction_matrices(&st, not_dummy)),
             GradientKind::Standard => None,
         };
-        let grad = operators::gradient(&st, pr, c, not_dummy, reference, is_fluid);
-        let mut new_vel = u_star;
-        let mut new_pos = p.pos.clone();
+        let grad = operators::gradient(&st, pr, corr.as_deref(), not_dummy, reference, is_fluid);
+        let mut new_vel = u_star.clone();
         for i in 0..p.len() {
             if p.kind[i] == Kind::Fluid {
                 let f = dt / p.density[i];
@@ -325,11 +349,21 @@ impl<const D: usize> Simulation<D> {
                     new_vel[i][k] -= f * grad[i][k];
                 }
             }
-            for k in 0..D {
-                new_pos[i][k] += dt * new_vel[i][k];
+        }
+        if self.params.collision.enabled {
+            new_vel =
+                collision::apply(&st, &p.kind, &p.density, &new_vel, &self.params.collision);
+        }
+        // xⁿ⁺¹ = x* + Δt (uⁿ⁺¹ − u*) = xⁿ + Δt uⁿ⁺¹.
+        let mut new_pos = x_star.clone();
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                for k in 0..D {
+                    new_pos[i][k] += dt * (new_vel[i][k] - u_star[i][k]);
+                }
             }
         }
-        // 7. Shifting (neighbour list of xⁿ; displacements are ≪ the list radius).
+        // 7. Shifting at xⁿ⁺¹.
         if self.params.shifting.enabled {
             let st_new = Stencil {
                 pos: &new_pos,

@@ -5,8 +5,13 @@
 //!   (ρ_i/Δt) u*_i − Σ_j a_ij μ_ij (u*_j − u*_i) = (ρ_i/Δt) uⁿ_i + ρ_i g
 //!
 //! with a_ij the Laplacian pair coefficient and μ_ij = 2 μ_i μ_j/(μ_i + μ_j) the harmonic
-//! mean (a wall neighbour takes μ_i). Wall and dummy neighbours carry the prescribed wall
-//! velocity to the right-hand side (no-slip) or are left out (free-slip). The matrix is
+//! mean (a wall neighbour takes μ_i). Wall and dummy neighbours enter with a mirrored
+//! velocity (no-slip) or are left out (free-slip). The mirror (Morris, Fox & Zhu 1997)
+//! extrapolates the fluid velocity linearly through the wall surface so that u = u_wall
+//! *at the surface*, not at the wall particles: u_j = u_w − (d_j/d_i)(u_i − u_w), with d_j
+//! the wall particle's distance behind the surface and d_i = min_j (r_ij − d_j) the fluid
+//! particle's distance in front of it (≥ 0.1 l0). The pair term becomes
+//! b_ij (1 + d_j/d_i)(u_w − u_i): a larger positive coefficient, so the matrix stays SPD. The matrix is
 //! symmetric and strictly diagonally dominant, hence SPD for any μ ratio and any Δt —
 //! there is no viscous time-step limit. Each component is solved by Jacobi-PCG,
 //! warm-started from uⁿ + Δt g.
@@ -44,6 +49,8 @@ pub struct ViscousInput<'a, const D: usize> {
     pub gravity: Vector<D>,
     /// Time step (s).
     pub dt: f64,
+    /// Wall particles: distance behind the wall surface (m).
+    pub wall_distance: &'a [f64],
     /// Wall condition.
     pub slip: WallSlip,
 }
@@ -85,6 +92,23 @@ pub fn solve<const D: usize>(
     }
     let walls_in = input.slip == WallSlip::NoSlip;
     let m = fluid.len();
+    // Distance of each fluid particle to the wall surface (∞ if no wall neighbour).
+    let dmin = 0.1 * st.consts.l0;
+    let wall_gap: Vec<f64> = fluid
+        .iter()
+        .map(|&i| {
+            let mut d = f64::INFINITY;
+            if walls_in {
+                st.pairs(i, re, |j, _, r| {
+                    if input.kind[j] != Kind::Fluid {
+                        d = d.min(r - input.wall_distance[j]);
+                    }
+                });
+            }
+            d.max(dmin)
+        })
+        .collect();
+    let mirror = |row: usize, j: usize| 1.0 + input.wall_distance[j] / wall_gap[row];
     let matrix = CsrMatrix::from_rows(m, |row, entries| {
         let i = fluid[row];
         let mu_i = input.viscosity[i];
@@ -93,7 +117,7 @@ pub fn solve<const D: usize>(
         st.pairs(i, re, |j, _, r| {
             let b = match input.kind[j] {
                 Kind::Fluid => coef.at(r) * harmonic(mu_i, input.viscosity[j]),
-                _ if walls_in => coef.at(r) * mu_i,
+                _ if walls_in => coef.at(r) * mu_i * mirror(row, j),
                 _ => return,
             };
             diag += b;
@@ -112,7 +136,7 @@ pub fn solve<const D: usize>(
             let mu_i = input.viscosity[i];
             st.pairs(i, re, |j, _, r| {
                 if input.kind[j] != Kind::Fluid {
-                    let b = coef.at(r) * mu_i;
+                    let b = coef.at(r) * mu_i * mirror(row, j);
                     for k in 0..D {
                         wall[k] += b * input.velocity[j][k];
                     }

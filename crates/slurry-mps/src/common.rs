@@ -102,7 +102,14 @@ pub fn load_config<C: DeserializeOwned + Default>(
         }),
         Some(p) => {
             let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-            toml::from_str(&text).with_context(|| format!("in config {}", p.display()))
+            let mut cfg: ConfigFile<C> =
+                toml::from_str(&text).with_context(|| format!("in config {}", p.display()))?;
+            // A config that does not set the spacing keeps the command's default for it.
+            let raw: toml::Value = toml::from_str(&text)?;
+            if raw.get("solver").and_then(|s| s.get("spacing")).is_none() {
+                cfg.solver.spacing = default_solver.spacing;
+            }
+            Ok(cfg)
         }
     }
 }

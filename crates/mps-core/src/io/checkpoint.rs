@@ -4,11 +4,11 @@
 //!
 //! | bytes | content |
 //! | --- | --- |
-//! | 8 | magic `SMPSCKP1` |
+//! | 8 | magic `SMPSCKP2` |
 //! | 4 | `u32` dimension `D` |
 //! | 8 | `u64` particle count `n` |
 //! | 8 + m | `u64` length `m`, then `m` bytes of JSON: step, time, dt (also as exact bit patterns), user `meta` |
-//! | n·… | the [`Particles`] arrays in slot order: `id` u32, `pos` D×f64, `vel` D×f64, `kind` u8 code, `phase` u8, `body` u16, `density`, `pressure`, `number_density`, `viscosity`, `shear_rate` f64, `free_surface` u8 0/1 |
+//! | n·… | the [`Particles`] arrays in slot order: `id` u32, `pos` D×f64, `vel` D×f64, `kind` u8 code, `phase` u8, `body` u16, `density`, `pressure`, `number_density`, `viscosity`, `shear_rate`, `wall_distance` f64, `free_surface` u8 0/1 |
 //! | 8 | `u64` FNV-1a hash of all bytes before it |
 //!
 //! Floats are stored as their bit patterns, so a loaded state is identical to the saved one
@@ -22,7 +22,7 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 /// First 8 bytes of every checkpoint file (the digit is the format version).
-const MAGIC: &[u8; 8] = b"SMPSCKP1";
+const MAGIC: &[u8; 8] = b"SMPSCKP2";
 /// Magic + dimension + count + meta length.
 const FIXED_HEADER: u64 = 8 + 4 + 8 + 8;
 /// Trailing checksum.
@@ -126,7 +126,7 @@ pub enum CheckpointError {
 }
 
 /// Field names and their order, stored in the metadata for human inspection.
-const FIELDS: [&str; 12] = [
+const FIELDS: [&str; 13] = [
     "id",
     "pos",
     "vel",
@@ -138,6 +138,7 @@ const FIELDS: [&str; 12] = [
     "number_density",
     "viscosity",
     "shear_rate",
+    "wall_distance",
     "free_surface",
 ];
 
@@ -160,7 +161,7 @@ impl<const D: usize> Checkpoint<D> {
             return Err(e);
         }
         let json = serde_json::json!({
-            "format": "SMPSCKP1",
+            "format": "SMPSCKP2",
             "dimension": D,
             "particles": p.len(),
             "fields": FIELDS,
@@ -204,6 +205,7 @@ impl<const D: usize> Checkpoint<D> {
                 &p.number_density,
                 &p.viscosity,
                 &p.shear_rate,
+                &p.wall_distance,
             ] {
                 for x in v {
                     w.write_all(&x.to_le_bytes())?;
@@ -251,7 +253,7 @@ impl<const D: usize> Checkpoint<D> {
         if !(1..=3).contains(&dim) {
             return Err(corrupt(format!("implausible dimension {dim}")));
         }
-        let per_particle = 4 + 16 * u64::from(dim) + 1 + 1 + 2 + 5 * 8 + 1;
+        let per_particle = 4 + 16 * u64::from(dim) + 1 + 1 + 2 + 6 * 8 + 1;
         let expected = n
             .checked_mul(per_particle)
             .and_then(|b| b.checked_add(FIXED_HEADER + TRAILER))
@@ -311,6 +313,7 @@ impl<const D: usize> Checkpoint<D> {
         p.number_density = (0..n).map(|_| r.f64()).collect();
         p.viscosity = (0..n).map(|_| r.f64()).collect();
         p.shear_rate = (0..n).map(|_| r.f64()).collect();
+        p.wall_distance = (0..n).map(|_| r.f64()).collect();
         p.free_surface = r
             .take(n)
             .iter()

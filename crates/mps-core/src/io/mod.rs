@@ -38,6 +38,7 @@ pub(crate) fn inconsistent_field<const D: usize>(p: &Particles<D>) -> Option<&'s
         ("number_density", p.number_density.len()),
         ("viscosity", p.viscosity.len()),
         ("shear_rate", p.shear_rate.len()),
+        ("wall_distance", p.wall_distance.len()),
         ("free_surface", p.free_surface.len()),
     ];
     lens.iter().find(|&&(_, l)| l != n).map(|&(name, _)| name)

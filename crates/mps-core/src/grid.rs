@@ -144,14 +144,20 @@ impl<const D: usize> CellGrid<D> {
 
 /// Compressed list of neighbours within a radius: neighbours of `i` are
 /// `idx[start[i]..start[i+1]]` (excluding `i` itself), in a deterministic order.
+/// Each particle's list is partitioned: the neighbours closer than `inner_radius` come
+/// first and end at `split[i]`, so short-range operators skip the long-range tail.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     /// Offsets into `idx`, length n + 1.
     pub start: Vec<u32>,
+    /// End of the inner part of each particle's list (absolute index into `idx`).
+    pub split: Vec<u32>,
     /// Neighbour slots.
     pub idx: Vec<u32>,
     /// Search radius used (m).
     pub radius: f64,
+    /// Radius of the inner part (m).
+    pub inner_radius: f64,
 }
 
 impl NeighbourList {
@@ -162,40 +168,82 @@ impl NeighbourList {
         grid: &CellGrid<D>,
         radius: f64,
     ) -> Self {
+        Self::build_split(pos, domain, grid, radius, radius)
+    }
+
+    /// Like [`NeighbourList::build`], with each list partitioned at `inner_radius`.
+    pub fn build_split<const D: usize>(
+        pos: &[Vector<D>],
+        domain: &Domain<D>,
+        grid: &CellGrid<D>,
+        radius: f64,
+        inner_radius: f64,
+    ) -> Self {
         let r2max = radius * radius;
+        let r2in = inner_radius.min(radius).powi(2);
         let n = pos.len();
-        let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+        type Part = (Vec<u32>, Vec<u32>, Vec<u32>);
+        let chunks: Vec<Part> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let lo = c * CHUNK;
                 let hi = (lo + CHUNK).min(n);
                 let mut counts = Vec::with_capacity(hi - lo);
+                let mut inner = Vec::with_capacity(hi - lo);
                 let mut idx = Vec::with_capacity((hi - lo) * 32);
+                let mut outer = Vec::with_capacity(64);
                 for i in lo..hi {
                     let before = idx.len();
                     let xi = pos[i];
+                    outer.clear();
                     grid.for_each_candidate(i, |j| {
-                        if j != i && norm2(&domain.delta(&xi, &pos[j])) < r2max {
-                            idx.push(j as u32);
+                        if j != i {
+                            let r2 = norm2(&domain.delta(&xi, &pos[j]));
+                            if r2 < r2in {
+                                idx.push(j as u32);
+                            } else if r2 < r2max {
+                                outer.push(j as u32);
+                            }
                         }
                     });
+                    inner.push((idx.len() - before) as u32);
+                    idx.extend_from_slice(&outer);
                     counts.push((idx.len() - before) as u32);
                 }
-                (counts, idx)
+                (counts, inner, idx)
             })
             .collect();
-        let total: usize = chunks.iter().map(|c| c.1.len()).sum();
+        let total: usize = chunks.iter().map(|c| c.2.len()).sum();
         let mut start = Vec::with_capacity(n + 1);
+        let mut split = Vec::with_capacity(n);
         let mut idx = Vec::with_capacity(total);
         start.push(0u32);
-        for (counts, ids) in chunks {
-            for c in counts {
+        for (counts, inner, ids) in chunks {
+            for (c, s) in counts.into_iter().zip(inner) {
                 let last = *start.last().unwrap();
+                split.push(last + s);
                 start.push(last + c);
             }
             idx.extend_from_slice(&ids);
         }
-        Self { start, idx, radius }
+        Self {
+            start,
+            split,
+            idx,
+            radius,
+            inner_radius: inner_radius.min(radius),
+        }
+    }
+
+    /// Neighbours of `i` that may lie within `re` (the inner part if `re` fits in it).
+    #[inline]
+    pub fn within(&self, i: usize, re: f64) -> &[u32] {
+        let end = if re <= self.inner_radius {
+            self.split[i]
+        } else {
+            self.start[i + 1]
+        };
+        &self.idx[self.start[i] as usize..end as usize]
     }
 
     /// Neighbours of particle `i`.

@@ -88,14 +88,16 @@ pub enum WallSlip {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PpeParams {
-    /// Relative residual tolerance of the CG solve (default 1e-6).
+    /// Relative residual tolerance of the CG solve (default 1e-5; the peer dam break's
+    /// front agrees with a 1e-10 solve to better than 0.1 %, docs/benchmarks.md).
     pub rel_tol: f64,
     /// Iteration cap of the CG solve (default 5000).
     pub max_iter: usize,
     /// Weight β of the divergence term (ρ/Δt) ∇·u* of the source (default 1).
     pub divergence_weight: f64,
     /// Weight γ of the number-density term γ (ρ/Δt²)(n0 − n*)/n0 of the source;
-    /// dimensionless in [0, 1] (default 0.01).
+    /// dimensionless in [0, 1] (default 0.05: at 0.01 a 3-D corner particle of a column
+    /// at rest slowly sinks through the floor, docs/validation.md).
     pub density_weight: f64,
     /// Artificial compressibility α (1/Pa) adding α ρ/Δt² to the diagonal; keeps the
     /// matrix SPD when a region has no free surface (default 1e-9).
@@ -109,10 +111,10 @@ pub struct PpeParams {
 impl Default for PpeParams {
     fn default() -> Self {
         Self {
-            rel_tol: 1e-6,
+            rel_tol: 1e-5,
             max_iter: 5000,
             divergence_weight: 1.0,
-            density_weight: 0.01,
+            density_weight: 0.05,
             compressibility: 1e-9,
             laplacian: LaplacianKind::HigherOrder,
             clamp_negative: true,
@@ -237,8 +239,10 @@ pub struct SolverParams {
     pub spacing: f64,
     /// Number-density / gradient radius re as a multiple of l0 (default 2.1).
     pub re_nd_factor: f64,
-    /// Laplacian radius as a multiple of l0 (default: 3.1 in 2-D, 2.1 in 3-D — in 3-D a
-    /// 3.1 l0 stencil has ~120 neighbours and breaks the 1 KiB/particle memory budget).
+    /// Laplacian radius as a multiple of l0 (default 2.1 in 2-D and 3-D). 3.1 (common in
+    /// 2-D MPS) was measured less accurate on the Poiseuille case (4.0 % vs 3.4 % L2 error)
+    /// and 1.6× slower on the peer benchmark; in 3-D a 3.1 l0 stencil has ~120 neighbours
+    /// and breaks the 1 KiB/particle memory budget. See docs/validation.md.
     pub re_lap_factor: Option<f64>,
     /// Gravity / body acceleration vector (m/s², default −9.81 along the last axis).
     pub gravity: Option<Vec<f64>>,
@@ -297,8 +301,8 @@ impl Default for SolverParams {
 impl SolverParams {
     /// Laplacian radius factor for dimension `d`.
     pub fn re_lap_factor_for(&self, d: usize) -> f64 {
-        self.re_lap_factor
-            .unwrap_or(if d == 2 { 3.1 } else { 2.1 })
+        let _ = d;
+        self.re_lap_factor.unwrap_or(2.1)
     }
 
     /// Gravity vector in `D` dimensions.

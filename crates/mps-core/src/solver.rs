@@ -145,6 +145,7 @@ impl<const D: usize> Simulation<D> {
             nl: &nl,
             domain: &self.domain,
             consts: &self.consts,
+            skin: 0.0,
         };
         operators::number_density(&st)
     }
@@ -195,7 +196,14 @@ impl<const D: usize> Simulation<D> {
             self.particles.permute(&order);
             grid = CellGrid::build(&self.particles.pos, &self.domain, radius);
         }
-        let nl = NeighbourList::build(&self.particles.pos, &self.domain, &grid, radius);
+        let skin = SKIN * l0;
+        let nl = NeighbourList::build_split(
+            &self.particles.pos,
+            &self.domain,
+            &grid,
+            radius,
+            self.consts.re_nd + skin,
+        );
         tm.neighbour_s = t.elapsed().as_secs_f64();
 
         // Prescribed wall velocities at mid-step.
@@ -220,6 +228,7 @@ impl<const D: usize> Simulation<D> {
             nl: &nl,
             domain: &self.domain,
             consts: &self.consts,
+            skin,
         };
         let not_dummy = |j: usize| p.kind[j] != Kind::Dummy;
         let is_fluid = |i: usize| p.kind[i] == Kind::Fluid;

@@ -21,6 +21,7 @@ use crate::params::{ViscousParams, WallSlip};
 use crate::particles::Kind;
 use crate::sparse::{pcg, CgParams, CsrMatrix, SolverError};
 use crate::vecn::Vector;
+use rayon::prelude::*;
 
 /// What the viscous solve did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -95,7 +96,8 @@ pub fn solve<const D: usize>(
     // Distance of each fluid particle to the wall surface (∞ if no wall neighbour).
     let dmin = 0.1 * st.consts.l0;
     let wall_gap: Vec<f64> = fluid
-        .iter()
+        .par_iter()
+        .with_min_len(crate::operators::MIN_LEN)
         .map(|&i| {
             let mut d = f64::INFINITY;
             if walls_in {
@@ -128,25 +130,31 @@ pub fn solve<const D: usize>(
         entries[0].1 = diag;
     });
     // Right-hand sides, one per component: ρ uⁿ/Δt + ρ g + Σ_wall b u_wall.
-    let mut rhs = vec![vec![0.0; m]; D];
-    for (row, &i) in fluid.iter().enumerate() {
-        let rho = input.density[i];
-        let mut wall = [0.0; D];
-        if walls_in {
-            let mu_i = input.viscosity[i];
-            st.pairs(i, re, |j, _, r| {
-                if input.kind[j] != Kind::Fluid {
-                    let b = coef.at(r) * mu_i * mirror(row, j);
-                    for k in 0..D {
-                        wall[k] += b * input.velocity[j][k];
+    let rows: Vec<Vector<D>> = fluid
+        .par_iter()
+        .enumerate()
+        .with_min_len(crate::operators::MIN_LEN)
+        .map(|(row, &i)| {
+            let rho = input.density[i];
+            let mut b = [0.0; D];
+            if walls_in {
+                let mu_i = input.viscosity[i];
+                st.pairs(i, re, |j, _, r| {
+                    if input.kind[j] != Kind::Fluid {
+                        let c = coef.at(r) * mu_i * mirror(row, j);
+                        for k in 0..D {
+                            b[k] += c * input.velocity[j][k];
+                        }
                     }
-                }
-            });
-        }
-        for k in 0..D {
-            rhs[k][row] = rho / dt * input.velocity[i][k] + rho * input.gravity[k] + wall[k];
-        }
-    }
+                });
+            }
+            for k in 0..D {
+                b[k] += rho / dt * input.velocity[i][k] + rho * input.gravity[k];
+            }
+            b
+        })
+        .collect();
+    let rhs: Vec<Vec<f64>> = (0..D).map(|k| rows.iter().map(|b| b[k]).collect()).collect();
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let mut info = ViscousInfo {

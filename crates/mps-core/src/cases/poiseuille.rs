@@ -109,6 +109,13 @@ impl PoiseuilleConfig {
         slab(&mut p, [0.0, 0.0], [self.length, 0.0], w, false, 2, 2, l0, self.density);
         let mut params = params.clone();
         params.gravity = Some(vec![self.driving_gradient / self.density, 0.0]);
+        // The case knows its velocity scale: cap Δt at the Courant step of the steady
+        // centreline speed instead of the gravity cap (which is for flows starting from
+        // rest under gravity and would make this run 4× longer).
+        if params.max_dt.is_none() {
+            let umax = self.exact(0.0).max(1e-12);
+            params.max_dt = Some(params.courant * params.spacing / umax);
+        }
         let m = 6.0 * l0;
         let dom = Domain::new([0.0, -w - m], [self.length, w + m]).with_periodic(0);
         Simulation::new(

@@ -80,6 +80,9 @@ pub fn peer_case(rel_tol: f64) -> Result<Simulation<2>> {
         ..Default::default()
     };
     p.ppe.rel_tol = rel_tol;
+    if let Ok(v) = std::env::var("RELAP") {
+        p.re_lap_factor = Some(v.parse()?);
+    }
     Ok(DamBreakConfig::mps_basic_peer(l0).build::<2>(&p)?)
 }
 
@@ -116,7 +119,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let mut out = serde_json::Map::new();
     for name in selected {
         let v = match name {
-            "dambreak2d-peer" => measure(name, peer_case(SolverParams::default().ppe.rel_tol)?, a.steps.unwrap_or(400))?,
+            "dambreak2d-peer" => measure(name, peer_case(std::env::var("PPE_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(SolverParams::default().ppe.rel_tol))?, a.steps.unwrap_or(400))?,
             "dambreak2d-peer-tight" => measure(name, peer_case(1e-10)?, a.steps.unwrap_or(400))?,
             _ => measure(name, case_3d()?, a.steps.unwrap_or(100))?,
         };

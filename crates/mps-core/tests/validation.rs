@@ -1,0 +1,214 @@
+//! Validation at coarse resolution against references produced by others (analytic
+//! solutions, experiment). Full-resolution tables: docs/validation.md.
+
+use mps_core::cases::{dambreak, hydrostatic, poiseuille};
+use mps_core::runner::{run, Probe, RunOptions};
+use mps_core::{Kind, SimError, Simulation, SolverParams};
+
+fn quiet<const D: usize>(sim: &mut Simulation<D>, probe: &mut dyn Probe<D>) -> mps_core::runner::RunStats {
+    run(sim, probe, &RunOptions::default(), &mut |_, _| {}).expect("run")
+}
+
+fn hydro<const D: usize>(l0: f64, end: f64) -> hydrostatic::HydrostaticResult {
+    let cfg = hydrostatic::HydrostaticConfig {
+        end_time: end,
+        ..Default::default()
+    };
+    let params = SolverParams {
+        spacing: l0,
+        ..Default::default()
+    };
+    let mut sim = cfg.build::<D>(&params).unwrap();
+    let mut probe = hydrostatic::PressureProbe {
+        end_s: end,
+        average_from_s: end * 0.75,
+        ..Default::default()
+    };
+    quiet(&mut sim, &mut probe);
+    hydrostatic::evaluate(&sim, &probe, &cfg)
+}
+
+#[test]
+fn hydrostatic_2d_pressure_within_3_percent() {
+    // 0.2 m × 0.4 m column, l0 = 10 mm (20 × 40 particles), 2 s.
+    let r = hydro::<2>(0.01, 2.0);
+    eprintln!("2D: {r:?}");
+    assert!(r.pressure_error_percent < 3.0, "{}", r.pressure_error_percent);
+    assert!(r.wall_pressure_error_percent < 3.0, "{}", r.wall_pressure_error_percent);
+    // At rest up to particle-scale noise: rms speed below 2 % of sqrt(gH) ≈ 2 m/s.
+    let rms = (2.0 * r.kinetic_energy_final_j / (1000.0 * 0.2 * 0.4)).sqrt();
+    assert!(rms < 0.04, "rms speed {rms}");
+}
+
+#[test]
+fn hydrostatic_3d_pressure_within_3_percent() {
+    // 0.2 × 0.2 × 0.4 m, l0 = 20 mm (10 × 10 × 20 particles), 1 s.
+    let r = hydro::<3>(0.02, 1.0);
+    eprintln!("3D: {r:?}");
+    assert!(r.pressure_error_percent < 3.0, "{}", r.pressure_error_percent);
+    // Coarse 3-D (10 × 10 × 20) is noisier: rms speed below 3 % of sqrt(gH) (measured 2.0 %).
+    let rms = (2.0 * r.kinetic_energy_final_j / (1000.0 * 0.2 * 0.2 * 0.4)).sqrt();
+    assert!(rms < 0.06, "rms speed {rms}");
+}
+
+#[test]
+fn bingham_poiseuille_matches_bi_viscosity_profile_at_every_ratio() {
+    // w/l0 = 40; the time step must be the Courant one whatever μ_y/η.
+    let params = SolverParams {
+        spacing: 0.00025,
+        ..Default::default()
+    };
+    let mut steps = Vec::new();
+    for ratio in [1e2, 1e3, 1e4] {
+        let cfg = poiseuille::PoiseuilleConfig {
+            viscosity_ratio: ratio,
+            ..Default::default()
+        };
+        let mut sim = cfg.build(&params).unwrap();
+        let mut probe = poiseuille::SteadyProbe { end_s: cfg.end_time };
+        quiet(&mut sim, &mut probe);
+        let r = poiseuille::evaluate(&sim, &cfg);
+        eprintln!("ratio {ratio}: L2 {:.3} %, vs ideal {:.3} %, steps {}", r.l2_error_percent, r.l2_error_vs_ideal_bingham_percent, sim.step);
+        assert!(r.l2_error_percent < 3.0, "ratio {ratio}: {}", r.l2_error_percent);
+        assert!(r.cross_flow_ratio < 0.05);
+        steps.push(sim.step);
+    }
+    // Same number of steps (±2 %) at 1e2 and 1e4: no viscous time-step limit.
+    let (a, b) = (steps[0] as f64, steps[2] as f64);
+    assert!((a - b).abs() / a < 0.02, "steps {steps:?}");
+}
+
+fn dam(l0: f64, end_t: f64) -> (Simulation<2>, dambreak::FrontProbe, dambreak::DamBreakConfig) {
+    let cfg = dambreak::DamBreakConfig {
+        end_t_dimensionless: end_t,
+        ..Default::default()
+    };
+    let params = SolverParams {
+        spacing: l0,
+        ..Default::default()
+    };
+    let sim = cfg.build::<2>(&params).unwrap();
+    let probe = dambreak::FrontProbe {
+        series: Vec::new(),
+        end_s: end_t * cfg.time_scale(9.81),
+    };
+    (sim, probe, cfg)
+}
+
+#[test]
+fn dambreak_front_is_ahead_of_martin_moyce_and_bounded() {
+    // l0 = a/20. The measured error table (a/20 … a/80) is in docs/validation.md; the
+    // 10 % target of the issue is not met (the front leads the data early, see there).
+    let (mut sim, mut probe, cfg) = dam(0.005, 3.0);
+    quiet(&mut sim, &mut probe);
+    let c = dambreak::compare(&probe.series, cfg.column_width, 9.81, 3.0);
+    eprintln!("{:?}", c.points);
+    assert_eq!(c.points.len(), 4);
+    assert!(c.max_front_error_percent < 25.0, "{}", c.max_front_error_percent);
+    // Ahead of the data at every point, and inside Ritter's inviscid bound.
+    for p in &c.points {
+        assert!(p.2 > p.1);
+        assert!(p.2 < 1.0 + 2.0 * p.0);
+    }
+}
+
+#[test]
+fn dambreak_is_identical_on_one_and_two_threads() {
+    let go = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let (mut sim, _, _) = dam(0.005, 1.0);
+                for _ in 0..150 {
+                    sim.step().unwrap();
+                }
+                let order = sim.particles.slots_by_id();
+                order
+                    .iter()
+                    .map(|&s| sim.particles.pos[s])
+                    .collect::<Vec<_>>()
+            })
+    };
+    let a = go(1);
+    let b = go(2);
+    assert!(a.iter().zip(&b).all(|(x, y)| x[0].to_bits() == y[0].to_bits() && x[1].to_bits() == y[1].to_bits()));
+}
+
+#[test]
+fn restart_from_checkpoint_reaches_the_same_state() {
+    let dir = std::env::temp_dir().join(format!("mps-restart-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let end_t = 0.6;
+    // Uninterrupted.
+    let (mut a, mut pa, _) = dam(0.01, end_t);
+    quiet(&mut a, &mut pa);
+    // Killed after 40 steps (checkpoint every 20), then resumed.
+    let (mut b, mut pb, _) = dam(0.01, end_t);
+    let opts = RunOptions {
+        out_dir: Some(dir.clone()),
+        checkpoint_interval: Some(20),
+        max_steps: Some(45),
+        ..Default::default()
+    };
+    run(&mut b, &mut pb, &opts, &mut |_, _| {}).unwrap();
+    let (mut c, mut pc, _) = dam(0.01, end_t);
+    let opts = RunOptions {
+        resume: true,
+        max_steps: None,
+        ..opts
+    };
+    run(&mut c, &mut pc, &opts, &mut |_, _| {}).unwrap();
+    assert_eq!(a.step, c.step);
+    assert_eq!(a.time_s.to_bits(), c.time_s.to_bits());
+    let (sa, sc) = (a.particles.slots_by_id(), c.particles.slots_by_id());
+    for (&i, &j) in sa.iter().zip(&sc) {
+        assert_eq!(a.particles.pos[i][0].to_bits(), c.particles.pos[j][0].to_bits());
+        assert_eq!(a.particles.vel[i][1].to_bits(), c.particles.vel[j][1].to_bits());
+    }
+    assert_eq!(pa.series.len(), pc.series.len());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn escaping_particle_is_reported_with_step_time_and_id() {
+    let (mut sim, _, _) = dam(0.01, 1.0);
+    let i = sim.particles.kind.iter().position(|&k| k == Kind::Fluid).unwrap();
+    let id = sim.particles.id[i];
+    sim.particles.vel[i] = [0.0, 1e6];
+    sim.params.fixed_dt = Some(1e-4);
+    match sim.step() {
+        Err(SimError::Escaped { particle, step, .. }) => {
+            assert_eq!(particle, id);
+            assert_eq!(step, 1);
+        }
+        other => panic!("expected an escape error, got {other:?}"),
+    }
+}
+
+#[test]
+fn bad_setups_are_refused() {
+    let p = SolverParams {
+        spacing: 0.5,
+        ..Default::default()
+    };
+    let e = dambreak::DamBreakConfig::default().build::<2>(&p).err().unwrap();
+    assert!(e.to_string().contains("spacing"), "{e}");
+    let cfg = hydrostatic::HydrostaticConfig {
+        density: -1.0,
+        ..Default::default()
+    };
+    let e = cfg.build::<2>(&SolverParams::default()).err().unwrap();
+    assert!(e.to_string().contains("density"), "{e}");
+    let e = mps_core::Simulation::<2>::new(
+        mps_core::Particles::new(),
+        mps_core::domain::Domain::new([0.0; 2], [1.0; 2]),
+        SolverParams::default(),
+        Box::new(mps_core::rheology::Newtonian { viscosity: 1e-3 }),
+        Vec::new(),
+    )
+    .err()
+    .unwrap();
+    assert!(e.to_string().contains("no fluid"), "{e}");
+}

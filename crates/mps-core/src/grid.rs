@@ -142,18 +142,25 @@ impl<const D: usize> CellGrid<D> {
     }
 }
 
-/// Compressed list of neighbours within a radius: neighbours of `i` are
-/// `idx[start[i]..start[i+1]]` (excluding `i` itself), in a deterministic order.
-/// Each particle's list is partitioned: the neighbours closer than `inner_radius` come
-/// first and end at `split[i]`, so short-range operators skip the long-range tail.
+/// One block of [`CHUNK`] consecutive particles of a [`NeighbourList`].
+#[derive(Clone, Debug, Default)]
+struct ListBlock {
+    /// Local offsets into `idx`, length particles + 1.
+    start: Vec<u32>,
+    /// End of the inner part of each particle's list (local index into `idx`).
+    split: Vec<u32>,
+    /// Neighbour slots.
+    idx: Vec<u32>,
+}
+
+/// List of neighbours within a radius (excluding the particle itself), in a
+/// deterministic order. Stored as blocks of [`CHUNK`] particles that are filled in
+/// parallel and never concatenated (no transient second copy). Each particle's list is
+/// partitioned: the neighbours closer than `inner_radius` come first, so short-range
+/// operators skip the long-range tail.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
-    /// Offsets into `idx`, length n + 1.
-    pub start: Vec<u32>,
-    /// End of the inner part of each particle's list (absolute index into `idx`).
-    pub split: Vec<u32>,
-    /// Neighbour slots.
-    pub idx: Vec<u32>,
+    blocks: Vec<ListBlock>,
     /// Search radius used (m).
     pub radius: f64,
     /// Radius of the inner part (m).
@@ -182,79 +189,70 @@ impl NeighbourList {
         let r2max = radius * radius;
         let r2in = inner_radius.min(radius).powi(2);
         let n = pos.len();
-        type Part = (Vec<u32>, Vec<u32>, Vec<u32>);
-        let chunks: Vec<Part> = (0..n.div_ceil(CHUNK))
+        let blocks = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let lo = c * CHUNK;
                 let hi = (lo + CHUNK).min(n);
-                let mut counts = Vec::with_capacity(hi - lo);
-                let mut inner = Vec::with_capacity(hi - lo);
-                let mut idx = Vec::with_capacity((hi - lo) * 32);
+                let mut b = ListBlock {
+                    start: Vec::with_capacity(hi - lo + 1),
+                    split: Vec::with_capacity(hi - lo),
+                    idx: Vec::new(),
+                };
+                b.start.push(0);
                 let mut outer = Vec::with_capacity(64);
                 for i in lo..hi {
-                    let before = idx.len();
                     let xi = pos[i];
                     outer.clear();
                     grid.for_each_candidate(i, |j| {
                         if j != i {
                             let r2 = norm2(&domain.delta(&xi, &pos[j]));
                             if r2 < r2in {
-                                idx.push(j as u32);
+                                b.idx.push(j as u32);
                             } else if r2 < r2max {
                                 outer.push(j as u32);
                             }
                         }
                     });
-                    inner.push((idx.len() - before) as u32);
-                    idx.extend_from_slice(&outer);
-                    counts.push((idx.len() - before) as u32);
+                    b.split.push(b.idx.len() as u32);
+                    b.idx.extend_from_slice(&outer);
+                    b.start.push(b.idx.len() as u32);
                 }
-                (counts, inner, idx)
+                b.idx.shrink_to_fit();
+                b
             })
             .collect();
-        let total: usize = chunks.iter().map(|c| c.2.len()).sum();
-        let mut start = Vec::with_capacity(n + 1);
-        let mut split = Vec::with_capacity(n);
-        let mut idx = Vec::with_capacity(total);
-        start.push(0u32);
-        for (counts, inner, ids) in chunks {
-            for (c, s) in counts.into_iter().zip(inner) {
-                let last = *start.last().unwrap();
-                split.push(last + s);
-                start.push(last + c);
-            }
-            idx.extend_from_slice(&ids);
-        }
         Self {
-            start,
-            split,
-            idx,
+            blocks,
             radius,
             inner_radius: inner_radius.min(radius),
         }
     }
 
-    /// Neighbours of `i` that may lie within `re` (the inner part if `re` fits in it).
-    #[inline]
-    pub fn within(&self, i: usize, re: f64) -> &[u32] {
-        let end = if re <= self.inner_radius {
-            self.split[i]
-        } else {
-            self.start[i + 1]
-        };
-        &self.idx[self.start[i] as usize..end as usize]
-    }
-
     /// Neighbours of particle `i`.
     #[inline]
     pub fn of(&self, i: usize) -> &[u32] {
-        &self.idx[self.start[i] as usize..self.start[i + 1] as usize]
+        let b = &self.blocks[i / CHUNK];
+        let o = i % CHUNK;
+        &b.idx[b.start[o] as usize..b.start[o + 1] as usize]
+    }
+
+    /// Neighbours of `i` that may lie within `re` (the inner part if `re` fits in it).
+    #[inline]
+    pub fn within(&self, i: usize, re: f64) -> &[u32] {
+        let b = &self.blocks[i / CHUNK];
+        let o = i % CHUNK;
+        let end = if re <= self.inner_radius {
+            b.split[o]
+        } else {
+            b.start[o + 1]
+        };
+        &b.idx[b.start[o] as usize..end as usize]
     }
 
     /// Total number of stored pairs.
     pub fn pairs(&self) -> usize {
-        self.idx.len()
+        self.blocks.iter().map(|b| b.idx.len()).sum()
     }
 }
 

@@ -60,7 +60,11 @@ impl<const D: usize> Tank<D> {
         let mut hi_i = [0i64; D];
         for k in 0..D {
             lo_i[k] = -layers;
-            hi_i[k] = if k == D - 1 { n_in[k] } else { n_in[k] + layers };
+            hi_i[k] = if k == D - 1 {
+                n_in[k]
+            } else {
+                n_in[k] + layers
+            };
         }
         let mut idx = lo_i;
         let mut added = 0;
@@ -110,48 +114,58 @@ impl<const D: usize> Tank<D> {
 
 /// Horizontal wall slab (normal along the last axis) spanning `lo..lo+size` in the other
 /// axes, with its surface at height `surface` (m), facing up (`up = true`, layers below
-/// the surface) or down (layers above). Returns how many particles were added.
-pub fn slab<const D: usize>(
-    p: &mut Particles<D>,
-    lo: Vector<D>,
-    size: Vector<D>,
-    surface: f64,
-    up: bool,
-    wall_layers: usize,
-    dummy_layers: usize,
-    l0: f64,
-    density: f64,
-) -> usize {
-    let mut counts = [1usize; D];
-    for k in 0..D - 1 {
-        counts[k] = (size[k] / l0 + 1e-9).floor() as usize;
-    }
-    let per_layer: usize = counts.iter().product();
-    let mut added = 0;
-    for layer in 0..wall_layers + dummy_layers {
-        let kind = if layer < wall_layers {
-            Kind::Wall
-        } else {
-            Kind::Dummy
-        };
-        let z = if up {
-            surface - (layer as f64 + 0.5) * l0
-        } else {
-            surface + (layer as f64 + 0.5) * l0
-        };
-        for mut c in 0..per_layer {
-            let mut x = [0.0; D];
-            for k in 0..D - 1 {
-                x[k] = lo[k] + ((c % counts[k]) as f64 + 0.5) * l0;
-                c /= counts[k];
-            }
-            x[D - 1] = z;
-            let slot = p.push(x, kind, density);
-            p.wall_distance[slot] = (layer as f64 + 0.5) * l0;
-            added += 1;
+/// the surface) or down (layers above).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slab<const D: usize> {
+    /// Lower corner in the tangential axes (m; the last component is ignored).
+    pub lo: Vector<D>,
+    /// Extent in the tangential axes (m; the last component is ignored).
+    pub size: Vector<D>,
+    /// Height of the wall surface (m).
+    pub surface: f64,
+    /// True if the fluid is above the slab.
+    pub up: bool,
+    /// Wall-particle layers.
+    pub wall_layers: usize,
+    /// Dummy layers behind them.
+    pub dummy_layers: usize,
+}
+
+impl<const D: usize> Slab<D> {
+    /// Add the slab's particles; returns how many.
+    pub fn build(&self, p: &mut Particles<D>, l0: f64, density: f64) -> usize {
+        let mut counts = [1usize; D];
+        for k in 0..D - 1 {
+            counts[k] = (self.size[k] / l0 + 1e-9).floor() as usize;
         }
+        let per_layer: usize = counts.iter().product();
+        let mut added = 0;
+        for layer in 0..self.wall_layers + self.dummy_layers {
+            let kind = if layer < self.wall_layers {
+                Kind::Wall
+            } else {
+                Kind::Dummy
+            };
+            let offset = (layer as f64 + 0.5) * l0;
+            let z = if self.up {
+                self.surface - offset
+            } else {
+                self.surface + offset
+            };
+            for mut c in 0..per_layer {
+                let mut x = [0.0; D];
+                for k in 0..D - 1 {
+                    x[k] = self.lo[k] + ((c % counts[k]) as f64 + 0.5) * l0;
+                    c /= counts[k];
+                }
+                x[D - 1] = z;
+                let slot = p.push(x, kind, density);
+                p.wall_distance[slot] = offset;
+                added += 1;
+            }
+        }
+        added
     }
-    added
 }
 
 #[cfg(test)]

@@ -11,6 +11,8 @@
 //!
 //! Units are SI throughout.
 #![warn(missing_docs)]
+// Loops over the `D` components of small fixed-size vectors read best with an index.
+#![allow(clippy::needless_range_loop)]
 
 pub mod boundary;
 pub mod cases;

@@ -434,11 +434,20 @@ mod tests {
     #[test]
     fn jittered_lattice_corrected_gradient_is_exact_standard_is_not() {
         for (s_std, s_cor) in [
-            (grad_error(&setup::<2>(0.1), false), grad_error(&setup::<2>(0.1), true)),
-            (grad_error(&setup::<3>(0.1), false), grad_error(&setup::<3>(0.1), true)),
+            (
+                grad_error(&setup::<2>(0.1), false),
+                grad_error(&setup::<2>(0.1), true),
+            ),
+            (
+                grad_error(&setup::<3>(0.1), false),
+                grad_error(&setup::<3>(0.1), true),
+            ),
         ] {
             assert!(s_cor < 1e-10, "corrected gradient error {s_cor}");
-            assert!(s_std > 1e-3, "standard gradient should show its error, got {s_std}");
+            assert!(
+                s_std > 1e-3,
+                "standard gradient should show its error, got {s_std}"
+            );
         }
     }
 

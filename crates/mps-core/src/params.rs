@@ -29,7 +29,12 @@ impl ParamError {
 
 /// Check `lo < v < hi` (open) or `lo <= v <= hi` (closed), finite.
 pub fn check_range(field: &str, v: f64, lo: f64, hi: f64, closed: bool) -> Result<(), ParamError> {
-    let ok = v.is_finite() && if closed { v >= lo && v <= hi } else { v > lo && v < hi };
+    let ok = v.is_finite()
+        && if closed {
+            v >= lo && v <= hi
+        } else {
+            v > lo && v < hi
+        };
     if ok {
         Ok(())
     } else {
@@ -310,9 +315,8 @@ impl SolverParams {
         let mut g = [0.0; D];
         match &self.gravity {
             Some(v) => {
-                for k in 0..D.min(v.len()) {
-                    g[k] = v[k];
-                }
+                let m = D.min(v.len());
+                g[..m].copy_from_slice(&v[..m]);
             }
             None => g[D - 1] = -9.81,
         }
@@ -323,7 +327,13 @@ impl SolverParams {
     pub fn validate(&self, dim: usize) -> Result<(), ParamError> {
         check_range("spacing", self.spacing, 0.0, f64::INFINITY, false)?;
         check_range("re_nd_factor", self.re_nd_factor, 1.0, 5.0, false)?;
-        check_range("re_lap_factor", self.re_lap_factor_for(dim), 1.0, 5.0, false)?;
+        check_range(
+            "re_lap_factor",
+            self.re_lap_factor_for(dim),
+            1.0,
+            5.0,
+            false,
+        )?;
         if let Some(g) = &self.gravity {
             if g.len() != dim {
                 return Err(ParamError::new(
@@ -348,20 +358,74 @@ impl SolverParams {
         if self.ppe.max_iter == 0 {
             return Err(ParamError::new("ppe.max_iter", 0, ">= 1"));
         }
-        check_range("ppe.divergence_weight", self.ppe.divergence_weight, 0.0, 1.0, true)?;
-        check_range("ppe.density_weight", self.ppe.density_weight, 0.0, 1.0, true)?;
-        check_range("ppe.compressibility", self.ppe.compressibility, 0.0, 1e-3, true)?;
+        check_range(
+            "ppe.divergence_weight",
+            self.ppe.divergence_weight,
+            0.0,
+            1.0,
+            true,
+        )?;
+        check_range(
+            "ppe.density_weight",
+            self.ppe.density_weight,
+            0.0,
+            1.0,
+            true,
+        )?;
+        check_range(
+            "ppe.compressibility",
+            self.ppe.compressibility,
+            0.0,
+            1e-3,
+            true,
+        )?;
         check_range("viscous.rel_tol", self.viscous.rel_tol, 0.0, 1.0, false)?;
         if self.viscous.max_iter == 0 {
             return Err(ParamError::new("viscous.max_iter", 0, ">= 1"));
         }
         check_range("free_surface.beta", self.free_surface.beta, 0.0, 1.0, false)?;
-        check_range("free_surface.count_beta", self.free_surface.count_beta, 0.0, 1.0, true)?;
-        check_range("free_surface.offset_alpha", self.free_surface.offset_alpha, 0.0, 2.0, true)?;
-        check_range("collision.distance", self.collision.distance, 0.0, 1.0, true)?;
-        check_range("collision.restitution", self.collision.restitution, 0.0, 1.0, true)?;
-        check_range("shifting.coefficient", self.shifting.coefficient, 0.0, 100.0, true)?;
-        check_range("shifting.max_fraction", self.shifting.max_fraction, 0.0, 1.0, true)?;
+        check_range(
+            "free_surface.count_beta",
+            self.free_surface.count_beta,
+            0.0,
+            1.0,
+            true,
+        )?;
+        check_range(
+            "free_surface.offset_alpha",
+            self.free_surface.offset_alpha,
+            0.0,
+            2.0,
+            true,
+        )?;
+        check_range(
+            "collision.distance",
+            self.collision.distance,
+            0.0,
+            1.0,
+            true,
+        )?;
+        check_range(
+            "collision.restitution",
+            self.collision.restitution,
+            0.0,
+            1.0,
+            true,
+        )?;
+        check_range(
+            "shifting.coefficient",
+            self.shifting.coefficient,
+            0.0,
+            100.0,
+            true,
+        )?;
+        check_range(
+            "shifting.max_fraction",
+            self.shifting.max_fraction,
+            0.0,
+            1.0,
+            true,
+        )?;
         Ok(())
     }
 }

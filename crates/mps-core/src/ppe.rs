@@ -81,17 +81,17 @@ pub fn solve<const D: usize>(
             })
             .collect()
     };
-    let mut slot_of = Vec::new();
+    let mut slot_of: Vec<u32> = Vec::new();
     let mut unknown_of = vec![u32::MAX; n];
     for i in 0..n {
         if is_unknown[i] {
             unknown_of[i] = slot_of.len() as u32;
-            slot_of.push(i);
+            slot_of.push(i as u32);
         }
     }
     let m = slot_of.len();
     let matrix = CsrMatrix::from_rows(m, |row, out| {
-        let i = slot_of[row];
+        let i = slot_of[row] as usize;
         let mut diag = params.compressibility * input.density[i] / (dt * dt);
         out.push((row as u32, 0.0));
         st.pairs(i, re, |j, _, r| {
@@ -109,13 +109,14 @@ pub fn solve<const D: usize>(
     let rhs: Vec<f64> = slot_of
         .iter()
         .map(|&i| {
+            let i = i as usize;
             let rho = input.density[i];
             let s = params.divergence_weight * rho / dt * input.divergence[i]
                 + params.density_weight * rho / (dt * dt) * (n0 - input.number_density[i]) / n0;
             -s
         })
         .collect();
-    let mut x: Vec<f64> = slot_of.iter().map(|&i| pressure[i]).collect();
+    let mut x: Vec<f64> = slot_of.iter().map(|&i| pressure[i as usize]).collect();
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let info: CgInfo = pcg(
@@ -129,7 +130,7 @@ pub fn solve<const D: usize>(
     )?;
     pressure.iter_mut().for_each(|p| *p = 0.0);
     for (row, &i) in slot_of.iter().enumerate() {
-        pressure[i] = x[row];
+        pressure[i as usize] = x[row];
     }
     Ok(PpeInfo {
         unknowns: m,

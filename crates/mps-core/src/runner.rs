@@ -84,7 +84,9 @@ pub fn run<const D: usize>(
     let ckpt_path = dir.as_ref().map(|d| d.join("checkpoint.bin"));
     let mut next_frame = 0.0;
     let mut frame_no = 0u64;
-    let mut pvd = dir.as_ref().map(|d| PvdIndex::new(&d.join("frames"), "particles"));
+    let mut pvd = dir
+        .as_ref()
+        .map(|d| PvdIndex::new(&d.join("frames"), "particles"));
     if opts.resume {
         let path = ckpt_path
             .as_ref()
@@ -119,7 +121,8 @@ pub fn run<const D: usize>(
             let fdir = d.join("frames");
             if fdir.join("particles.pvd").exists() {
                 let mut idx = PvdIndex::load(&fdir, "particles").map_err(|e| io_err(&fdir, e))?;
-                idx.truncate_after(sim.time_s).map_err(|e| io_err(&fdir, e))?;
+                idx.truncate_after(sim.time_s)
+                    .map_err(|e| io_err(&fdir, e))?;
                 pvd = Some(idx);
             }
         }
@@ -142,9 +145,9 @@ pub fn run<const D: usize>(
         Ok(())
     };
     let maybe_frame = |sim: &Simulation<D>,
-                           pvd: &mut Option<PvdIndex>,
-                           frame_no: &mut u64,
-                           next_frame: &mut f64|
+                       pvd: &mut Option<PvdIndex>,
+                       frame_no: &mut u64,
+                       next_frame: &mut f64|
      -> Result<(), SimError> {
         if let Some(iv) = opts.frame_interval_s {
             if sim.time_s + 1e-12 >= *next_frame {
@@ -174,7 +177,7 @@ pub fn run<const D: usize>(
         probe.record(sim, &info);
         maybe_frame(sim, &mut pvd, &mut frame_no, &mut next_frame)?;
         if let (Some(every), Some(path)) = (opts.checkpoint_interval, &ckpt_path) {
-            if every > 0 && sim.step % every == 0 {
+            if every > 0 && sim.step.is_multiple_of(every) {
                 let meta = json!({
                     "probe": probe.save(),
                     "monitors": monitors.rows(),

@@ -14,9 +14,9 @@
 //! 7. particle shifting; periodic wrap; NaN and escape checks.
 
 use crate::boundary::WallMotion;
+use crate::collision;
 use crate::domain::Domain;
 use crate::error::SimError;
-use crate::collision;
 use crate::free_surface;
 use crate::grid::{CellGrid, NeighbourList};
 use crate::kernel::LatticeConstants;
@@ -32,8 +32,12 @@ use crate::viscous::{self, ViscousInput};
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// Neighbour-list skin (multiple of l0) covering the predictor displacement.
-pub const SKIN: f64 = 0.5;
+/// Neighbour-list skin (multiple of l0) covering the predictor displacement. With the
+/// Courant number 0.2 a particle moves at most 0.2 l0 per step; a pair missed by the skin
+/// would have to close more than 0.3 l0 in one step and sits at r ≥ re − 0.1 l0, where
+/// w(r) ≤ 0.05: a negligible weight. (0.3 l0 keeps the 3-D list at 56 instead of 80
+/// neighbours, inside the 1 KiB/particle budget.)
+pub const SKIN: f64 = 0.3;
 
 /// A running simulation.
 pub struct Simulation<const D: usize> {
@@ -191,7 +195,7 @@ impl<const D: usize> Simulation<D> {
         let t = Instant::now();
         let mut grid = CellGrid::build(&self.particles.pos, &self.domain, radius);
         let ri = self.params.reorder_interval;
-        if ri > 0 && self.step % ri == 0 {
+        if ri > 0 && self.step.is_multiple_of(ri) {
             let order = grid.cell_order();
             self.particles.permute(&order);
             grid = CellGrid::build(&self.particles.pos, &self.domain, radius);
@@ -294,10 +298,7 @@ impl<const D: usize> Simulation<D> {
                 y
             })
             .collect();
-        let st = Stencil {
-            pos: &x_star,
-            ..st
-        };
+        let st = Stencil { pos: &x_star, ..st };
         // 5. Number density, free surface and PPE at x*.
         let n = operators::number_density(&st);
         let surface = free_surface::detect(&st, &n, &self.params.free_surface, not_dummy);
@@ -360,8 +361,7 @@ impl<const D: usize> Simulation<D> {
             }
         }
         if self.params.collision.enabled {
-            new_vel =
-                collision::apply(&st, &p.kind, &p.density, &new_vel, &self.params.collision);
+            new_vel = collision::apply(&st, &p.kind, &p.density, &new_vel, &self.params.collision);
         }
         // xⁿ⁺¹ = x* + Δt (uⁿ⁺¹ − u*) = xⁿ + Δt uⁿ⁺¹.
         let mut new_pos = x_star.clone();

@@ -11,62 +11,100 @@ use thiserror::Error;
 /// the thread count).
 pub const CHUNK: usize = 2048;
 
-/// Compressed-sparse-row matrix.
+/// One block of [`CHUNK`] consecutive rows in CSR form (local row offsets).
 #[derive(Clone, Debug, Default)]
-pub struct CsrMatrix {
-    /// Row offsets into `col`/`val`, length n + 1.
+pub struct CsrBlock {
+    /// Row offsets into `col`/`val`, length rows + 1.
     pub row_ptr: Vec<u32>,
-    /// Column indices.
+    /// Column indices (global).
     pub col: Vec<u32>,
     /// Values.
     pub val: Vec<f64>,
 }
 
+/// Sparse matrix stored as blocks of [`CHUNK`] rows, each in CSR form. Assembly fills the
+/// blocks in parallel and never concatenates them (no transient second copy), and the
+/// parallel loops of the solver run block by block.
+#[derive(Clone, Debug, Default)]
+pub struct CsrMatrix {
+    n: usize,
+    /// Row blocks; block b holds rows b·CHUNK .. min((b+1)·CHUNK, n).
+    pub blocks: Vec<CsrBlock>,
+}
+
 impl CsrMatrix {
     /// Number of rows.
     pub fn n(&self) -> usize {
-        self.row_ptr.len().saturating_sub(1)
+        self.n
     }
 
     /// Number of stored entries.
     pub fn nnz(&self) -> usize {
-        self.val.len()
+        self.blocks.iter().map(|b| b.val.len()).sum()
     }
 
-    /// Clear for reuse, keeping allocations.
-    pub fn clear(&mut self) {
-        self.row_ptr.clear();
-        self.col.clear();
-        self.val.clear();
+    /// Assemble an `n`-row matrix in parallel: `row(i, &mut entries)` pushes the
+    /// (column, value) pairs of row i. The result does not depend on the thread count.
+    pub fn from_rows(n: usize, row: impl Fn(usize, &mut Vec<(u32, f64)>) + Sync) -> Self {
+        let blocks = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let lo = c * CHUNK;
+                let hi = (lo + CHUNK).min(n);
+                let mut b = CsrBlock {
+                    row_ptr: Vec::with_capacity(hi - lo + 1),
+                    ..Default::default()
+                };
+                b.row_ptr.push(0);
+                let mut buf = Vec::new();
+                for i in lo..hi {
+                    buf.clear();
+                    row(i, &mut buf);
+                    for &(cidx, v) in &buf {
+                        b.col.push(cidx);
+                        b.val.push(v);
+                    }
+                    b.row_ptr.push(b.col.len() as u32);
+                }
+                b.col.shrink_to_fit();
+                b.val.shrink_to_fit();
+                b
+            })
+            .collect();
+        Self { n, blocks }
     }
 
     /// Diagonal entries (0 where absent).
     pub fn diagonal(&self) -> Vec<f64> {
-        (0..self.n())
-            .into_par_iter()
-            .with_min_len(CHUNK)
-            .map(|i| {
-                let (s, e) = (self.row_ptr[i] as usize, self.row_ptr[i + 1] as usize);
-                (s..e)
-                    .find(|&k| self.col[k] as usize == i)
-                    .map_or(0.0, |k| self.val[k])
-            })
-            .collect()
+        let mut d = vec![0.0; self.n];
+        for (c, b) in self.blocks.iter().enumerate() {
+            let base = c * CHUNK;
+            for o in 0..b.row_ptr.len() - 1 {
+                let (s, e) = (b.row_ptr[o] as usize, b.row_ptr[o + 1] as usize);
+                if let Some(k) = (s..e).find(|&k| b.col[k] as usize == base + o) {
+                    d[base + o] = b.val[k];
+                }
+            }
+        }
+        d
     }
 
     /// y = A x.
     pub fn spmv(&self, x: &[f64], y: &mut [f64]) {
-        y.par_chunks_mut(CHUNK).enumerate().for_each(|(c, yc)| {
-            let base = c * CHUNK;
-            for (o, yi) in yc.iter_mut().enumerate() {
-                *yi = self.row_dot(base + o, x);
-            }
-        });
+        y.par_chunks_mut(CHUNK)
+            .zip(self.blocks.par_iter())
+            .for_each(|(yc, b)| {
+                for (o, yi) in yc.iter_mut().enumerate() {
+                    *yi = b.row_dot(o, x);
+                }
+            });
     }
+}
 
+impl CsrBlock {
     #[inline]
-    fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
-        let (s, e) = (self.row_ptr[i] as usize, self.row_ptr[i + 1] as usize);
+    fn row_dot(&self, o: usize, x: &[f64]) -> f64 {
+        let (s, e) = (self.row_ptr[o] as usize, self.row_ptr[o + 1] as usize);
         let mut acc = 0.0;
         for k in s..e {
             acc += self.val[k] * x[self.col[k] as usize];
@@ -176,19 +214,20 @@ pub fn pcg(
         // q = A p and p·q in one pass.
         let pq_parts: Vec<f64> = q
             .par_chunks_mut(CHUNK)
+            .zip(a.blocks.par_iter())
             .enumerate()
-            .map(|(c, qc)| {
+            .map(|(c, (qc, blk))| {
                 let base = c * CHUNK;
                 let mut acc = 0.0;
                 for (o, qi) in qc.iter_mut().enumerate() {
-                    *qi = a.row_dot(base + o, &p);
+                    *qi = blk.row_dot(o, &p);
                     acc += *qi * p[base + o];
                 }
                 acc
             })
             .collect();
         let pq: f64 = pq_parts.iter().sum();
-        if !(pq > 0.0) || !pq.is_finite() {
+        if pq.is_nan() || pq <= 0.0 || !pq.is_finite() {
             return Err(SolverError::Breakdown { iterations: it });
         }
         let alpha = rz / pq;
@@ -244,22 +283,15 @@ mod tests {
 
     /// 1-D Laplacian with Dirichlet ends plus a shift: SPD, known solution.
     fn lap1d(n: usize, shift: f64) -> CsrMatrix {
-        let mut m = CsrMatrix::default();
-        m.row_ptr.push(0);
-        for i in 0..n {
+        CsrMatrix::from_rows(n, |i, row| {
             if i > 0 {
-                m.col.push(i as u32 - 1);
-                m.val.push(-1.0);
+                row.push((i as u32 - 1, -1.0));
             }
-            m.col.push(i as u32);
-            m.val.push(2.0 + shift);
+            row.push((i as u32, 2.0 + shift));
             if i + 1 < n {
-                m.col.push(i as u32 + 1);
-                m.val.push(-1.0);
+                row.push((i as u32 + 1, -1.0));
             }
-            m.row_ptr.push(m.col.len() as u32);
-        }
-        m
+        })
     }
 
     #[test]
@@ -281,7 +313,11 @@ mod tests {
         )
         .unwrap();
         assert!(info.residual <= 1e-10);
-        let err = x.iter().zip(&xs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let err = x
+            .iter()
+            .zip(&xs)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         assert!(err < 1e-5, "max error {err}");
         // Warm start from the solution: zero iterations.
         let info2 = pcg(&a, &b, &mut x, &CgParams::default()).unwrap();
@@ -308,54 +344,19 @@ mod tests {
 
     #[test]
     fn dot_is_thread_count_independent() {
-        let v: Vec<f64> = (0..100_000).map(|i| ((i * 7919) % 1000) as f64 * 1e-3 + 1e-9).collect();
-        let d1 = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| dot(&v, &v));
-        let d2 = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| dot(&v, &v));
-        assert_eq!(d1.to_bits(), d2.to_bits());
-    }
-}
-
-impl CsrMatrix {
-    /// Assemble an `n`-row matrix in parallel: `row(i, &mut entries)` pushes the
-    /// (column, value) pairs of row i. Chunks are concatenated in order, so the result is
-    /// identical for any thread count.
-    pub fn from_rows(n: usize, row: impl Fn(usize, &mut Vec<(u32, f64)>) + Sync) -> Self {
-        let parts: Vec<(Vec<u32>, Vec<u32>, Vec<f64>)> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let lo = c * CHUNK;
-                let hi = (lo + CHUNK).min(n);
-                let mut lens = Vec::with_capacity(hi - lo);
-                let mut cols = Vec::new();
-                let mut vals = Vec::new();
-                let mut buf = Vec::new();
-                for i in lo..hi {
-                    buf.clear();
-                    row(i, &mut buf);
-                    lens.push(buf.len() as u32);
-                    for &(cidx, v) in &buf {
-                        cols.push(cidx);
-                        vals.push(v);
-                    }
-                }
-                (lens, cols, vals)
-            })
+        let v: Vec<f64> = (0..100_000)
+            .map(|i| ((i * 7919) % 1000) as f64 * 1e-3 + 1e-9)
             .collect();
-        let nnz: usize = parts.iter().map(|p| p.1.len()).sum();
-        let mut m = CsrMatrix {
-            row_ptr: Vec::with_capacity(n + 1),
-            col: Vec::with_capacity(nnz),
-            val: Vec::with_capacity(nnz),
-        };
-        m.row_ptr.push(0);
-        for (lens, cols, vals) in parts {
-            for l in lens {
-                let last = *m.row_ptr.last().unwrap();
-                m.row_ptr.push(last + l);
-            }
-            m.col.extend_from_slice(&cols);
-            m.val.extend_from_slice(&vals);
-        }
-        m
+        let d1 = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| dot(&v, &v));
+        let d2 = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap()
+            .install(|| dot(&v, &v));
+        assert_eq!(d1.to_bits(), d2.to_bits());
     }
 }

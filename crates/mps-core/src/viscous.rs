@@ -154,7 +154,9 @@ pub fn solve<const D: usize>(
             b
         })
         .collect();
-    let rhs: Vec<Vec<f64>> = (0..D).map(|k| rows.iter().map(|b| b[k]).collect()).collect();
+    let rhs: Vec<Vec<f64>> = (0..D)
+        .map(|k| rows.iter().map(|b| b[k]).collect())
+        .collect();
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let mut info = ViscousInfo {

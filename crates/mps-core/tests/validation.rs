@@ -5,7 +5,10 @@ use mps_core::cases::{dambreak, hydrostatic, poiseuille};
 use mps_core::runner::{run, Probe, RunOptions};
 use mps_core::{Kind, SimError, Simulation, SolverParams};
 
-fn quiet<const D: usize>(sim: &mut Simulation<D>, probe: &mut dyn Probe<D>) -> mps_core::runner::RunStats {
+fn quiet<const D: usize>(
+    sim: &mut Simulation<D>,
+    probe: &mut dyn Probe<D>,
+) -> mps_core::runner::RunStats {
     run(sim, probe, &RunOptions::default(), &mut |_, _| {}).expect("run")
 }
 
@@ -33,8 +36,16 @@ fn hydrostatic_2d_pressure_within_3_percent() {
     // 0.2 m × 0.4 m column, l0 = 10 mm (20 × 40 particles), 2 s.
     let r = hydro::<2>(0.01, 2.0);
     eprintln!("2D: {r:?}");
-    assert!(r.pressure_error_percent < 3.0, "{}", r.pressure_error_percent);
-    assert!(r.wall_pressure_error_percent < 3.0, "{}", r.wall_pressure_error_percent);
+    assert!(
+        r.pressure_error_percent < 3.0,
+        "{}",
+        r.pressure_error_percent
+    );
+    assert!(
+        r.wall_pressure_error_percent < 3.0,
+        "{}",
+        r.wall_pressure_error_percent
+    );
     // At rest up to particle-scale noise: rms speed below 2 % of sqrt(gH) ≈ 2 m/s.
     let rms = (2.0 * r.kinetic_energy_final_j / (1000.0 * 0.2 * 0.4)).sqrt();
     assert!(rms < 0.04, "rms speed {rms}");
@@ -45,7 +56,11 @@ fn hydrostatic_3d_pressure_within_3_percent() {
     // 0.2 × 0.2 × 0.4 m, l0 = 20 mm (10 × 10 × 20 particles), 1 s.
     let r = hydro::<3>(0.02, 1.0);
     eprintln!("3D: {r:?}");
-    assert!(r.pressure_error_percent < 3.0, "{}", r.pressure_error_percent);
+    assert!(
+        r.pressure_error_percent < 3.0,
+        "{}",
+        r.pressure_error_percent
+    );
     // Coarse 3-D (10 × 10 × 20) is noisier: rms speed below 3 % of sqrt(gH) (measured 2.0 %).
     let rms = (2.0 * r.kinetic_energy_final_j / (1000.0 * 0.2 * 0.2 * 0.4)).sqrt();
     assert!(rms < 0.06, "rms speed {rms}");
@@ -65,11 +80,20 @@ fn bingham_poiseuille_matches_bi_viscosity_profile_at_every_ratio() {
             ..Default::default()
         };
         let mut sim = cfg.build(&params).unwrap();
-        let mut probe = poiseuille::SteadyProbe { end_s: cfg.end_time };
+        let mut probe = poiseuille::SteadyProbe {
+            end_s: cfg.end_time,
+        };
         quiet(&mut sim, &mut probe);
         let r = poiseuille::evaluate(&sim, &cfg);
-        eprintln!("ratio {ratio}: L2 {:.3} %, vs ideal {:.3} %, steps {}", r.l2_error_percent, r.l2_error_vs_ideal_bingham_percent, sim.step);
-        assert!(r.l2_error_percent < 3.0, "ratio {ratio}: {}", r.l2_error_percent);
+        eprintln!(
+            "ratio {ratio}: L2 {:.3} %, vs ideal {:.3} %, steps {}",
+            r.l2_error_percent, r.l2_error_vs_ideal_bingham_percent, sim.step
+        );
+        assert!(
+            r.l2_error_percent < 3.0,
+            "ratio {ratio}: {}",
+            r.l2_error_percent
+        );
         assert!(r.cross_flow_ratio < 0.05);
         steps.push(sim.step);
     }
@@ -78,7 +102,14 @@ fn bingham_poiseuille_matches_bi_viscosity_profile_at_every_ratio() {
     assert!((a - b).abs() / a < 0.02, "steps {steps:?}");
 }
 
-fn dam(l0: f64, end_t: f64) -> (Simulation<2>, dambreak::FrontProbe, dambreak::DamBreakConfig) {
+fn dam(
+    l0: f64,
+    end_t: f64,
+) -> (
+    Simulation<2>,
+    dambreak::FrontProbe,
+    dambreak::DamBreakConfig,
+) {
     let cfg = dambreak::DamBreakConfig {
         end_t_dimensionless: end_t,
         ..Default::default()
@@ -104,7 +135,11 @@ fn dambreak_front_is_ahead_of_martin_moyce_and_bounded() {
     let c = dambreak::compare(&probe.series, cfg.column_width, 9.81, 3.0);
     eprintln!("{:?}", c.points);
     assert_eq!(c.points.len(), 4);
-    assert!(c.max_front_error_percent < 25.0, "{}", c.max_front_error_percent);
+    assert!(
+        c.max_front_error_percent < 25.0,
+        "{}",
+        c.max_front_error_percent
+    );
     // Ahead of the data at every point, and inside Ritter's inviscid bound.
     for p in &c.points {
         assert!(p.2 > p.1);
@@ -133,7 +168,10 @@ fn dambreak_is_identical_on_one_and_two_threads() {
     };
     let a = go(1);
     let b = go(2);
-    assert!(a.iter().zip(&b).all(|(x, y)| x[0].to_bits() == y[0].to_bits() && x[1].to_bits() == y[1].to_bits()));
+    assert!(a
+        .iter()
+        .zip(&b)
+        .all(|(x, y)| x[0].to_bits() == y[0].to_bits() && x[1].to_bits() == y[1].to_bits()));
 }
 
 #[test]
@@ -164,8 +202,14 @@ fn restart_from_checkpoint_reaches_the_same_state() {
     assert_eq!(a.time_s.to_bits(), c.time_s.to_bits());
     let (sa, sc) = (a.particles.slots_by_id(), c.particles.slots_by_id());
     for (&i, &j) in sa.iter().zip(&sc) {
-        assert_eq!(a.particles.pos[i][0].to_bits(), c.particles.pos[j][0].to_bits());
-        assert_eq!(a.particles.vel[i][1].to_bits(), c.particles.vel[j][1].to_bits());
+        assert_eq!(
+            a.particles.pos[i][0].to_bits(),
+            c.particles.pos[j][0].to_bits()
+        );
+        assert_eq!(
+            a.particles.vel[i][1].to_bits(),
+            c.particles.vel[j][1].to_bits()
+        );
     }
     assert_eq!(pa.series.len(), pc.series.len());
     let _ = std::fs::remove_dir_all(&dir);
@@ -174,7 +218,12 @@ fn restart_from_checkpoint_reaches_the_same_state() {
 #[test]
 fn escaping_particle_is_reported_with_step_time_and_id() {
     let (mut sim, _, _) = dam(0.01, 1.0);
-    let i = sim.particles.kind.iter().position(|&k| k == Kind::Fluid).unwrap();
+    let i = sim
+        .particles
+        .kind
+        .iter()
+        .position(|&k| k == Kind::Fluid)
+        .unwrap();
     let id = sim.particles.id[i];
     sim.particles.vel[i] = [0.0, 1e6];
     sim.params.fixed_dt = Some(1e-4);
@@ -193,7 +242,10 @@ fn bad_setups_are_refused() {
         spacing: 0.5,
         ..Default::default()
     };
-    let e = dambreak::DamBreakConfig::default().build::<2>(&p).err().unwrap();
+    let e = dambreak::DamBreakConfig::default()
+        .build::<2>(&p)
+        .err()
+        .unwrap();
     assert!(e.to_string().contains("spacing"), "{e}");
     let cfg = hydrostatic::HydrostaticConfig {
         density: -1.0,

@@ -43,7 +43,9 @@ pub struct SimOpts {
 impl SimOpts {
     /// Runner options.
     pub fn run_options(&self) -> Result<RunOptions> {
-        if self.out.is_none() && (self.frames_every.is_some() || self.checkpoint_every.is_some() || self.resume) {
+        if self.out.is_none()
+            && (self.frames_every.is_some() || self.checkpoint_every.is_some() || self.resume)
+        {
             anyhow::bail!("--frames-every, --checkpoint-every and --resume need --out DIR");
         }
         if let Some(f) = self.frames_every {
@@ -80,7 +82,10 @@ impl SimOpts {
 
 /// A config file: `[solver]` (mps_core::SolverParams) and `[case]` (case-specific).
 #[derive(serde::Deserialize, Default)]
-#[serde(deny_unknown_fields, bound(deserialize = "C: DeserializeOwned + Default"))]
+#[serde(
+    deny_unknown_fields,
+    bound(deserialize = "C: DeserializeOwned + Default")
+)]
 pub struct ConfigFile<C> {
     /// Solver parameters.
     #[serde(default)]
@@ -101,7 +106,8 @@ pub fn load_config<C: DeserializeOwned + Default>(
             case: C::default(),
         }),
         Some(p) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
             let mut cfg: ConfigFile<C> =
                 toml::from_str(&text).with_context(|| format!("in config {}", p.display()))?;
             // A config that does not set the spacing keeps the command's default for it.
@@ -133,7 +139,8 @@ pub fn write_summary(out: Option<&Path>, value: &serde_json::Value) -> Result<()
     if let Some(d) = out {
         let path = d.join("summary.json");
         let text = serde_json::to_string_pretty(value)? + "\n";
-        write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+        write_atomic(&path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
 }
@@ -146,7 +153,8 @@ pub fn write_csv(out: Option<&Path>, name: &str, header: &[&str], rows: &[Vec<f6
             t.push(r.clone());
         }
         let path = d.join(name);
-        t.write(&path).with_context(|| format!("writing {}", path.display()))?;
+        t.write(&path)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
 }

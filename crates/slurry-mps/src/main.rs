@@ -24,7 +24,26 @@ enum Command {
     Mix(commands::mix::MixArgs),
 }
 
+/// Fix glibc's mmap threshold at 256 KiB. By default glibc raises the threshold after
+/// each large free, so the per-step particle arrays (MBs, reallocated every step) move
+/// into the heap and fragment it: peak RSS of the 3-D benchmark grew 20 % over 100 steps.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn tune_allocator() {
+    extern "C" {
+        fn mallopt(param: i32, value: i32) -> i32;
+    }
+    const M_MMAP_THRESHOLD: i32 = -3;
+    // SAFETY: mallopt only adjusts allocator tunables; called before any threads start.
+    unsafe {
+        mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn tune_allocator() {}
+
 fn main() {
+    tune_allocator();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Validate(a) => commands::validate::run(a),

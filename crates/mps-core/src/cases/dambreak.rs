@@ -5,6 +5,7 @@
 //! Z = z/a against T = t·sqrt(2g/a) (validation.md §2, data as shipped with PySPH).
 
 use crate::boundary::WallMotion;
+use crate::domain::Domain;
 use crate::error::SimError;
 use crate::lattice::{fill_box, Tank};
 use crate::params::{check_range, ParamError, SolverParams};
@@ -13,7 +14,6 @@ use crate::rheology::Newtonian;
 use crate::runner::Probe;
 use crate::solver::Simulation;
 use crate::step_info::StepInfo;
-use crate::domain::Domain;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
@@ -99,13 +99,31 @@ impl DamBreakConfig {
     /// Range checks (names the field).
     pub fn validate(&self, spacing: f64) -> Result<(), ParamError> {
         check_range("column_width", self.column_width, 0.0, f64::INFINITY, false)?;
-        check_range("column_height", self.column_height, 0.0, f64::INFINITY, false)?;
+        check_range(
+            "column_height",
+            self.column_height,
+            0.0,
+            f64::INFINITY,
+            false,
+        )?;
         check_range("column_depth", self.column_depth, 0.0, f64::INFINITY, false)?;
-        check_range("tank_length", self.tank_length, self.column_width, f64::INFINITY, true)?;
+        check_range(
+            "tank_length",
+            self.tank_length,
+            self.column_width,
+            f64::INFINITY,
+            true,
+        )?;
         check_range("tank_height", self.tank_height, 0.0, f64::INFINITY, false)?;
         check_range("density", self.density, 0.0, f64::INFINITY, false)?;
         check_range("viscosity", self.viscosity, 0.0, f64::INFINITY, true)?;
-        check_range("end_t_dimensionless", self.end_t_dimensionless, 0.0, 100.0, false)?;
+        check_range(
+            "end_t_dimensionless",
+            self.end_t_dimensionless,
+            0.0,
+            100.0,
+            false,
+        )?;
         if spacing > self.column_width.min(self.column_height) {
             return Err(ParamError::new(
                 "spacing",
@@ -234,7 +252,11 @@ pub fn compare(series: &[(f64, f64)], a: f64, g: f64, up_to_t: f64) -> FrontComp
         };
         let (t0, f0) = series[k];
         let (t1, f1) = series[k + 1];
-        let f = if t1 > t0 { f0 + (f1 - f0) * (t - t0) / (t1 - t0) } else { f0 };
+        let f = if t1 > t0 {
+            f0 + (f1 - f0) * (t - t0) / (t1 - t0)
+        } else {
+            f0
+        };
         let zs = f / a;
         let err = 100.0 * (zs - z).abs() / z;
         worst = worst.max(err);

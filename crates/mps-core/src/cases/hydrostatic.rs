@@ -58,7 +58,13 @@ impl HydrostaticConfig {
         check_range("viscosity", self.viscosity, 0.0, f64::INFINITY, true)?;
         check_range("end_time", self.end_time, 0.0, f64::INFINITY, false)?;
         check_range("average_fraction", self.average_fraction, 0.0, 1.0, false)?;
-        check_range("min_depth_fraction", self.min_depth_fraction, 0.0, 1.0, true)?;
+        check_range(
+            "min_depth_fraction",
+            self.min_depth_fraction,
+            0.0,
+            1.0,
+            true,
+        )?;
         if spacing * 4.0 > self.width.min(self.height) {
             return Err(ParamError::new(
                 "spacing",
@@ -217,7 +223,8 @@ pub fn evaluate<const D: usize>(
             }
             Kind::Wall if z < 0.0 && z > -l0 => {
                 // First bottom wall layer, away from the corners.
-                let inside = (0..D - 1).all(|k| p.pos[i][k] > 2.0 * l0 && p.pos[i][k] < cfg.width - 2.0 * l0);
+                let inside = (0..D - 1)
+                    .all(|k| p.pos[i][k] > 2.0 * l0 && p.pos[i][k] < cfg.width - 2.0 * l0);
                 if inside {
                     wall_err = wall_err.max((pbar - exact).abs() / exact);
                 }

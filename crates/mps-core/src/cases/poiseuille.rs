@@ -4,7 +4,7 @@
 use crate::boundary::WallMotion;
 use crate::domain::Domain;
 use crate::error::SimError;
-use crate::lattice::{fill_box, slab};
+use crate::lattice::{fill_box, Slab};
 use crate::params::{check_range, ParamError, SolverParams};
 use crate::particles::{Kind, Particles};
 use crate::rheology::BiViscosity;
@@ -57,26 +57,50 @@ impl PoiseuilleConfig {
         check_range("half_width", self.half_width, 0.0, f64::INFINITY, false)?;
         check_range("length", self.length, 0.0, f64::INFINITY, false)?;
         check_range("density", self.density, 0.0, f64::INFINITY, false)?;
-        check_range("plastic_viscosity", self.plastic_viscosity, 0.0, f64::INFINITY, false)?;
+        check_range(
+            "plastic_viscosity",
+            self.plastic_viscosity,
+            0.0,
+            f64::INFINITY,
+            false,
+        )?;
         check_range("yield_stress", self.yield_stress, 0.0, f64::INFINITY, true)?;
         check_range("viscosity_ratio", self.viscosity_ratio, 1.0, 1e8, false)?;
-        check_range("driving_gradient", self.driving_gradient, 0.0, f64::INFINITY, false)?;
+        check_range(
+            "driving_gradient",
+            self.driving_gradient,
+            0.0,
+            f64::INFINITY,
+            false,
+        )?;
         check_range("end_time", self.end_time, 0.0, f64::INFINITY, false)?;
         if spacing * 4.0 > self.half_width {
-            return Err(ParamError::new("spacing", spacing, "at most a quarter of half_width"));
+            return Err(ParamError::new(
+                "spacing",
+                spacing,
+                "at most a quarter of half_width",
+            ));
         }
         Ok(())
     }
 
     /// The bi-viscosity law of this case.
     pub fn rheology(&self) -> BiViscosity {
-        BiViscosity::from_ratio(self.yield_stress, self.plastic_viscosity, self.viscosity_ratio)
+        BiViscosity::from_ratio(
+            self.yield_stress,
+            self.plastic_viscosity,
+            self.viscosity_ratio,
+        )
     }
 
     /// Exact steady velocity of the bi-viscosity model at distance y from the axis.
     pub fn exact(&self, y: f64) -> f64 {
         let b = self.rheology();
-        let (g, w, eta) = (self.driving_gradient, self.half_width, self.plastic_viscosity);
+        let (g, w, eta) = (
+            self.driving_gradient,
+            self.half_width,
+            self.plastic_viscosity,
+        );
         let mu_y = b.unyielded_viscosity();
         let tau_c = mu_y * b.critical_shear_rate;
         let tau_b = tau_c * (1.0 - eta / mu_y);
@@ -92,7 +116,11 @@ impl PoiseuilleConfig {
 
     /// Ideal Bingham profile (the limit μ_y/η → ∞).
     pub fn ideal_bingham(&self, y: f64) -> f64 {
-        let (g, w, eta) = (self.driving_gradient, self.half_width, self.plastic_viscosity);
+        let (g, w, eta) = (
+            self.driving_gradient,
+            self.half_width,
+            self.plastic_viscosity,
+        );
         let y0 = (self.yield_stress / g).min(w);
         let y = y.abs().max(y0);
         g / (2.0 * eta) * ((w - y0).powi(2) - (y - y0).powi(2))
@@ -105,8 +133,17 @@ impl PoiseuilleConfig {
         let w = self.half_width;
         let mut p = Particles::<2>::new();
         fill_box(&mut p, [0.0, -w], [self.length, w], l0, self.density);
-        slab(&mut p, [0.0, 0.0], [self.length, 0.0], -w, true, 2, 2, l0, self.density);
-        slab(&mut p, [0.0, 0.0], [self.length, 0.0], w, false, 2, 2, l0, self.density);
+        for (surface, up) in [(-w, true), (w, false)] {
+            Slab {
+                lo: [0.0, 0.0],
+                size: [self.length, 0.0],
+                surface,
+                up,
+                wall_layers: 2,
+                dummy_layers: 2,
+            }
+            .build(&mut p, l0, self.density);
+        }
         let mut params = params.clone();
         params.gravity = Some(vec![self.driving_gradient / self.density, 0.0]);
         // The case knows its velocity scale: cap Δt at the Courant step of the steady

@@ -85,8 +85,6 @@ pub(crate) fn unescape_xml(s: &str) -> String {
 /// One opening (or self-closing) XML tag found by [`find_tags`].
 #[derive(Debug)]
 pub(crate) struct Tag {
-    /// Byte offset of the `<`.
-    pub start: usize,
     /// Byte offset just past the closing `>`.
     pub end: usize,
     /// Attributes in order of appearance, values unescaped.
@@ -122,7 +120,6 @@ pub(crate) fn find_tags(text: &str, name: &str) -> Vec<Tag> {
         };
         let body = &text[after..after + body_len];
         tags.push(Tag {
-            start,
             end: after + body_len + 1,
             attrs: parse_attrs(body),
         });

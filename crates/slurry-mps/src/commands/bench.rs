@@ -86,15 +86,19 @@ pub fn peer_case(rel_tol: f64) -> Result<Simulation<2>> {
     Ok(DamBreakConfig::mps_basic_peer(l0).build::<2>(&p)?)
 }
 
-/// 3-D dam break with about 100,000 particles.
+/// 3-D dam break with about 100,000 particles, fixed Δt = 2e-4 s.
 pub fn case_3d() -> Result<Simulation<3>> {
     let l0 = 0.01;
+    // 35 × 30 × 50 fluid particles in a 0.8 × 0.3 × 0.55 m tank with 2 wall + 1 dummy
+    // layers (enough support for re = 2.1 l0): 100,110 particles.
     let cfg = DamBreakConfig {
-        column_width: 0.4,
-        column_height: 0.6,
+        column_width: 0.35,
+        column_height: 0.5,
         column_depth: 0.3,
-        tank_length: 1.0,
-        tank_height: 0.7,
+        tank_length: 0.8,
+        tank_height: 0.55,
+        wall_layers: 2,
+        dummy_layers: 1,
         ..Default::default()
     };
     let p = SolverParams {
@@ -108,18 +112,31 @@ pub fn case_3d() -> Result<Simulation<3>> {
 /// Entry point.
 pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(n) = a.threads {
-        rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()?;
     }
     let names = ["dambreak2d-peer", "dambreak2d-peer-tight", "dambreak3d"];
     let selected: Vec<&str> = match &a.case {
-        Some(c) if names.contains(&c.as_str()) => vec![names[names.iter().position(|n| n == c).unwrap()]],
+        Some(c) if names.contains(&c.as_str()) => {
+            vec![names[names.iter().position(|n| n == c).unwrap()]]
+        }
         Some(c) => bail!("unknown bench case `{c}`; known: {}", names.join(", ")),
         None => names.to_vec(),
     };
     let mut out = serde_json::Map::new();
     for name in selected {
         let v = match name {
-            "dambreak2d-peer" => measure(name, peer_case(std::env::var("PPE_TOL").ok().and_then(|v| v.parse().ok()).unwrap_or(SolverParams::default().ppe.rel_tol))?, a.steps.unwrap_or(400))?,
+            "dambreak2d-peer" => measure(
+                name,
+                peer_case(
+                    std::env::var("PPE_TOL")
+                        .ok()
+                        .and_then(|v| v.parse().ok())
+                        .unwrap_or(SolverParams::default().ppe.rel_tol),
+                )?,
+                a.steps.unwrap_or(400),
+            )?,
             "dambreak2d-peer-tight" => measure(name, peer_case(1e-10)?, a.steps.unwrap_or(400))?,
             _ => measure(name, case_3d()?, a.steps.unwrap_or(100))?,
         };

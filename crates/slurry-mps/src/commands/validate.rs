@@ -143,7 +143,12 @@ fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
         .iter()
         .map(|&(t, f)| vec![t, f, t / ts, f / a])
         .collect();
-    write_csv(opts.out.as_deref(), "front.csv", &["t_s", "front_m", "T", "Z"], &rows)?;
+    write_csv(
+        opts.out.as_deref(),
+        "front.csv",
+        &["t_s", "front_m", "T", "Z"],
+        &rows,
+    )?;
     let mut summary = json!({
         "case": "dambreak",
         "dim": D,
@@ -154,15 +159,30 @@ fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
         "comparison": cmp.points.iter().map(|p| json!({"T": p.0, "Z_measured": p.1, "Z_simulated": p.2, "error_percent": p.3})).collect::<Vec<_>>(),
         "final_front_m": probe.series.last().map(|x| x.1),
     });
-    merge(&mut summary, stats_json(&stats, sim.particles.len(), sim.step));
+    merge(
+        &mut summary,
+        stats_json(&stats, sim.particles.len(), sim.step),
+    );
     write_summary(opts.out.as_deref(), &summary)?;
-    println!("Dam break {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall", solver.spacing, sim.particles.len(), sim.step, stats.wall_time_s);
+    println!(
+        "Dam break {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall",
+        solver.spacing,
+        sim.particles.len(),
+        sim.step,
+        stats.wall_time_s
+    );
     println!("  Martin & Moyce (1952), a = {a} m: surge front Z = z/a at T = t sqrt(2g/a)");
-    println!("  {:>6} {:>10} {:>10} {:>8}", "T", "Z exp", "Z MPS", "err %");
+    println!(
+        "  {:>6} {:>10} {:>10} {:>8}",
+        "T", "Z exp", "Z MPS", "err %"
+    );
     for p in &cmp.points {
         println!("  {:>6.3} {:>10.3} {:>10.3} {:>8.2}", p.0, p.1, p.2, p.3);
     }
-    println!("  max front error (T <= {}): {:.2} %", case.compare_up_to_t, cmp.max_front_error_percent);
+    println!(
+        "  max front error (T <= {}): {:.2} %",
+        case.compare_up_to_t, cmp.max_front_error_percent
+    );
     Ok(())
 }
 
@@ -187,7 +207,12 @@ fn hydro<const D: usize>(opts: &SimOpts) -> Result<()> {
     let stats = drive(&mut sim, &mut probe, opts, &format!("hydrostatic {D}D"))?;
     let res = hydrostatic::evaluate(&sim, &probe, &case);
     let rows: Vec<Vec<f64>> = res.profile.iter().map(|p| vec![p.0, p.1, p.2]).collect();
-    write_csv(opts.out.as_deref(), "pressure_profile.csv", &["depth_m", "pressure_pa", "exact_pa"], &rows)?;
+    write_csv(
+        opts.out.as_deref(),
+        "pressure_profile.csv",
+        &["depth_m", "pressure_pa", "exact_pa"],
+        &rows,
+    )?;
     let mut summary = json!({
         "case": "hydrostatic",
         "dim": D,
@@ -199,12 +224,30 @@ fn hydro<const D: usize>(opts: &SimOpts) -> Result<()> {
         "kinetic_energy_max_j": res.kinetic_energy_max_j,
         "kinetic_energy_final_j": res.kinetic_energy_final_j,
     });
-    merge(&mut summary, stats_json(&stats, sim.particles.len(), sim.step));
+    merge(
+        &mut summary,
+        stats_json(&stats, sim.particles.len(), sim.step),
+    );
     write_summary(opts.out.as_deref(), &summary)?;
-    println!("Hydrostatic column {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall", solver.spacing, sim.particles.len(), sim.step, stats.wall_time_s);
-    println!("  layer pressure error (depth >= {} H): {:.2} %", case.min_depth_fraction, res.pressure_error_percent);
-    println!("  bottom wall pressure error: {:.2} %", res.wall_pressure_error_percent);
-    println!("  final max speed {:.2e} m/s, kinetic energy max {:.3e} J -> final {:.3e} J", res.final_max_speed_m_s, res.kinetic_energy_max_j, res.kinetic_energy_final_j);
+    println!(
+        "Hydrostatic column {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall",
+        solver.spacing,
+        sim.particles.len(),
+        sim.step,
+        stats.wall_time_s
+    );
+    println!(
+        "  layer pressure error (depth >= {} H): {:.2} %",
+        case.min_depth_fraction, res.pressure_error_percent
+    );
+    println!(
+        "  bottom wall pressure error: {:.2} %",
+        res.wall_pressure_error_percent
+    );
+    println!(
+        "  final max speed {:.2e} m/s, kinetic energy max {:.3e} J -> final {:.3e} J",
+        res.final_max_speed_m_s, res.kinetic_energy_max_j, res.kinetic_energy_final_j
+    );
     Ok(())
 }
 
@@ -223,11 +266,18 @@ fn pois(opts: &SimOpts, ratio: Option<f64>) -> Result<()> {
         case.viscosity_ratio = r;
     }
     let mut sim = case.build(&solver)?;
-    let mut probe = poiseuille::SteadyProbe { end_s: case.end_time };
+    let mut probe = poiseuille::SteadyProbe {
+        end_s: case.end_time,
+    };
     let stats = drive(&mut sim, &mut probe, opts, "poiseuille")?;
     let res = poiseuille::evaluate(&sim, &case);
     let rows: Vec<Vec<f64>> = res.profile.iter().map(|p| vec![p.0, p.1, p.2]).collect();
-    write_csv(opts.out.as_deref(), "profile.csv", &["y_m", "u_m_s", "exact_m_s"], &rows)?;
+    write_csv(
+        opts.out.as_deref(),
+        "profile.csv",
+        &["y_m", "u_m_s", "exact_m_s"],
+        &rows,
+    )?;
     let dt_mean = case.end_time / sim.step.max(1) as f64;
     let mut summary = json!({
         "case": "poiseuille",
@@ -238,11 +288,26 @@ fn pois(opts: &SimOpts, ratio: Option<f64>) -> Result<()> {
         "cross_flow_ratio": res.cross_flow_ratio,
         "dt_mean_s": dt_mean,
     });
-    merge(&mut summary, stats_json(&stats, sim.particles.len(), sim.step));
+    merge(
+        &mut summary,
+        stats_json(&stats, sim.particles.len(), sim.step),
+    );
     write_summary(opts.out.as_deref(), &summary)?;
-    println!("Bingham Poiseuille, mu_y/eta = {}, l0 = {} m, {} steps (mean dt {:.3e} s), {:.1} s wall", case.viscosity_ratio, solver.spacing, sim.step, dt_mean, stats.wall_time_s);
-    println!("  L2 error vs exact bi-viscosity profile: {:.3} %", res.l2_error_percent);
-    println!("  L2 error vs ideal Bingham profile:      {:.3} %", res.l2_error_vs_ideal_bingham_percent);
-    println!("  mean viscous CG iterations per step: {:.1}", stats.viscous_iterations_mean);
+    println!(
+        "Bingham Poiseuille, mu_y/eta = {}, l0 = {} m, {} steps (mean dt {:.3e} s), {:.1} s wall",
+        case.viscosity_ratio, solver.spacing, sim.step, dt_mean, stats.wall_time_s
+    );
+    println!(
+        "  L2 error vs exact bi-viscosity profile: {:.3} %",
+        res.l2_error_percent
+    );
+    println!(
+        "  L2 error vs ideal Bingham profile:      {:.3} %",
+        res.l2_error_vs_ideal_bingham_percent
+    );
+    println!(
+        "  mean viscous CG iterations per step: {:.1}",
+        stats.viscous_iterations_mean
+    );
     Ok(())
 }

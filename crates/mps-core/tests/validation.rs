@@ -264,3 +264,82 @@ fn bad_setups_are_refused() {
     .unwrap();
     assert!(e.to_string().contains("no fluid"), "{e}");
 }
+
+/// Plane Couette flow driven by a moving wall (moving-wall particles + no-slip mirror):
+/// the steady profile is linear, u = U (y + w)/(2w).
+#[test]
+fn moving_wall_drives_linear_couette_profile() {
+    use mps_core::boundary::RampedVelocity;
+    use mps_core::domain::Domain;
+    use mps_core::lattice::{fill_box, Slab};
+    use mps_core::rheology::Newtonian;
+    let (l0, w, len, rho, mu, u_top) = (0.001, 0.01, 0.012, 1000.0, 1.0, 0.05);
+    let mut p = mps_core::Particles::<2>::new();
+    fill_box(&mut p, [0.0, -w], [len, w], l0, rho);
+    let first_top = p.len()
+        + Slab {
+            lo: [0.0, 0.0],
+            size: [len, 0.0],
+            surface: -w,
+            up: true,
+            wall_layers: 2,
+            dummy_layers: 2,
+        }
+        .build(&mut p, l0, rho);
+    Slab {
+        lo: [0.0, 0.0],
+        size: [len, 0.0],
+        surface: w,
+        up: false,
+        wall_layers: 2,
+        dummy_layers: 2,
+    }
+    .build(&mut p, l0, rho);
+    for b in &mut p.body[first_top..] {
+        *b = 1;
+    }
+    let y_top0 = p.pos[first_top][1];
+    let params = SolverParams {
+        spacing: l0,
+        gravity: Some(vec![0.0, 0.0]),
+        max_dt: Some(0.2 * l0 / u_top),
+        ..Default::default()
+    };
+    let dom = Domain::new([0.0, -w - 6.0 * l0], [len, w + 6.0 * l0]).with_periodic(0);
+    let motion = RampedVelocity {
+        velocity: [u_top, 0.0],
+        start_s: 0.0,
+        ramp_s: 0.0,
+    };
+    let mut sim = Simulation::new(
+        p,
+        dom,
+        params,
+        Box::new(Newtonian { viscosity: mu }),
+        vec![Box::new(motion)],
+    )
+    .unwrap();
+    // Diffusion time ρ (2w)²/μ = 0.4 s; run 1.2 s.
+    while sim.time_s < 1.2 {
+        sim.step().unwrap();
+    }
+    let q = &sim.particles;
+    let (mut e2, mut n2) = (0.0, 0.0);
+    for i in 0..q.len() {
+        if q.kind[i] == Kind::Fluid {
+            let exact = u_top * (q.pos[i][1] + w) / (2.0 * w);
+            e2 += (q.vel[i][0] - exact).powi(2);
+            n2 += exact * exact;
+        }
+    }
+    let l2 = 100.0 * (e2 / n2).sqrt();
+    eprintln!("Couette L2 error {l2:.3} %");
+    assert!(l2 < 2.0, "Couette L2 error {l2} %");
+    // The moving wall kept its height and moved with its prescribed velocity.
+    let s =
+        q.id.iter()
+            .position(|&id| id as usize == first_top)
+            .unwrap();
+    assert!((q.pos[s][1] - y_top0).abs() < 1e-12);
+    assert!((q.vel[s][0] - u_top).abs() < 1e-12);
+}

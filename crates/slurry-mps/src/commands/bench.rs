@@ -23,6 +23,9 @@ pub struct BenchArgs {
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 struct Steps(u64);
@@ -43,9 +46,18 @@ impl<const D: usize> Probe<D> for Steps {
     }
 }
 
-fn measure<const D: usize>(name: &str, mut sim: Simulation<D>, steps: u64) -> Result<Value> {
+fn measure<const D: usize>(
+    name: &str,
+    mut sim: Simulation<D>,
+    steps: u64,
+    quiet: bool,
+) -> Result<Value> {
     let mut probe = Steps(steps);
-    let stats = run_sim(&mut sim, &mut probe, &Default::default(), &mut |_, _| {})?;
+    let pb = crate::common::progress(quiet, name);
+    let stats = run_sim(&mut sim, &mut probe, &Default::default(), &mut |f, _| {
+        pb.set_position((f * 1000.0) as u64)
+    })?;
+    pb.finish_and_clear();
     let n = sim.particles.len();
     let t = &stats.timings;
     let total = t.total().max(1e-12);
@@ -80,9 +92,6 @@ pub fn peer_case(rel_tol: f64) -> Result<Simulation<2>> {
         ..Default::default()
     };
     p.ppe.rel_tol = rel_tol;
-    if let Ok(v) = std::env::var("RELAP") {
-        p.re_lap_factor = Some(v.parse()?);
-    }
     Ok(DamBreakConfig::mps_basic_peer(l0).build::<2>(&p)?)
 }
 
@@ -129,16 +138,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let v = match name {
             "dambreak2d-peer" => measure(
                 name,
-                peer_case(
-                    std::env::var("PPE_TOL")
-                        .ok()
-                        .and_then(|v| v.parse().ok())
-                        .unwrap_or(SolverParams::default().ppe.rel_tol),
-                )?,
+                peer_case(SolverParams::default().ppe.rel_tol)?,
                 a.steps.unwrap_or(400),
+                a.quiet,
             )?,
-            "dambreak2d-peer-tight" => measure(name, peer_case(1e-10)?, a.steps.unwrap_or(400))?,
-            _ => measure(name, case_3d()?, a.steps.unwrap_or(100))?,
+            "dambreak2d-peer-tight" => {
+                measure(name, peer_case(1e-10)?, a.steps.unwrap_or(400), a.quiet)?
+            }
+            _ => measure(name, case_3d()?, a.steps.unwrap_or(100), a.quiet)?,
         };
         if !a.json {
             println!(

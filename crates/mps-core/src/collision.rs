@@ -54,3 +54,69 @@ pub fn apply<const D: usize>(
         })
         .collect()
 }
+
+/// Wall guard: keep fluid particles in front of the wall surface.
+///
+/// A wall or dummy particle j lies a distance d_j behind the wall surface
+/// (`Particles::wall_distance`), so a fluid particle a distance d_i in front of a planar
+/// wall is at least d_i + d_j from it. If r_ij < d_j + g (g = `wall_gap`·l0), the fluid
+/// particle is closer than g to the surface, or behind it: it is moved back along x_ji by
+/// the worst violation, and its velocity component towards j is removed. This closes the
+/// diagonal gaps of a wall lattice (at 3-D corners a particle can slip between wall
+/// particles without ever coming within the collision distance of one). Returns how many
+/// particles were corrected.
+pub fn wall_guard<const D: usize>(
+    st: &Stencil<D>,
+    kind: &[Kind],
+    wall_distance: &[f64],
+    pos: &mut [Vector<D>],
+    vel: &mut [Vector<D>],
+    params: &CollisionParams,
+) -> usize {
+    let gap = params.wall_gap * st.consts.l0;
+    let reach = st.consts.re_nd;
+    let fixes: Vec<Option<(Vector<D>, Vector<D>)>> = (0..st.len())
+        .into_par_iter()
+        .with_min_len(MIN_LEN)
+        .map(|i| {
+            if kind[i] != Kind::Fluid {
+                return None;
+            }
+            let mut worst = 0.0;
+            let mut dir = [0.0; D];
+            st.pairs(i, reach, |j, x, r| {
+                if kind[j] != Kind::Fluid {
+                    let v = wall_distance[j] + gap - r;
+                    if v > worst {
+                        worst = v;
+                        for k in 0..D {
+                            dir[k] = -x[k] / r;
+                        }
+                    }
+                }
+            });
+            if worst <= 0.0 {
+                return None;
+            }
+            let mut x = pos[i];
+            let mut u = vel[i];
+            let un: f64 = (0..D).map(|k| u[k] * dir[k]).sum();
+            for k in 0..D {
+                x[k] += worst * dir[k];
+                if un < 0.0 {
+                    u[k] -= un * dir[k];
+                }
+            }
+            Some((x, u))
+        })
+        .collect();
+    let mut count = 0;
+    for (i, f) in fixes.into_iter().enumerate() {
+        if let Some((x, u)) = f {
+            pos[i] = x;
+            vel[i] = u;
+            count += 1;
+        }
+    }
+    count
+}

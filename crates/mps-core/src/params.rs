@@ -224,6 +224,10 @@ pub struct CollisionParams {
     pub distance: f64,
     /// Restitution coefficient e in [0, 1] (default 0.2, as MPS-Basic).
     pub restitution: f64,
+    /// Wall guard: smallest distance of a fluid particle in front of a wall surface, as
+    /// a fraction of l0 (default 0.25; the first fluid layer starts at 0.5). Negative
+    /// disables the guard.
+    pub wall_gap: f64,
 }
 
 impl Default for CollisionParams {
@@ -232,6 +236,7 @@ impl Default for CollisionParams {
             enabled: true,
             distance: 0.5,
             restitution: 0.2,
+            wall_gap: 0.25,
         }
     }
 }

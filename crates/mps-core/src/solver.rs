@@ -11,7 +11,8 @@
 //! 6. uⁿ⁺¹ = u* − Δt/ρ ∇p at x* (corrected gradient by default), xⁿ⁺¹ = xⁿ + Δt uⁿ⁺¹;
 //!    moving walls advance with their prescribed velocity;
 //!    pairs closer than 0.5 l0 that approach collide inelastically ([`crate::collision`]);
-//! 7. particle shifting; periodic wrap; NaN and escape checks.
+//! 7. particle shifting; wall guard ([`crate::collision::wall_guard`]); periodic wrap;
+//!    NaN and escape checks.
 
 use crate::boundary::WallMotion;
 use crate::collision;
@@ -391,6 +392,20 @@ impl<const D: usize> Simulation<D> {
                     x[k] += d[k];
                 }
             }
+        }
+        if self.params.collision.enabled && self.params.collision.wall_gap >= 0.0 {
+            let st_new = Stencil {
+                pos: &new_pos.clone(),
+                ..st
+            };
+            collision::wall_guard(
+                &st_new,
+                &p.kind,
+                &p.wall_distance,
+                &mut new_pos,
+                &mut new_vel,
+                &self.params.collision,
+            );
         }
         let surface_count = surface.iter().filter(|&&s| s).count();
         // Commit.

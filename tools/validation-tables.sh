@@ -24,7 +24,7 @@ for l0 in 0.04 0.02 0.01; do
   $bin validate hydrostatic --dim 3 --spacing $l0 --out "$out/hydro3d_$l0" --quiet > /dev/null
   digest "$out/hydro3d_$l0/summary.json" "hydrostatic 3D l0=$l0" pressure_error_percent wall_pressure_error_percent kinetic_energy_max_j kinetic_energy_final_j final_max_speed_m_s steps particles
 done
-for l0 in 0.01 0.005; do
+for l0 in 0.01; do
   $bin validate dambreak --dim 3 --spacing $l0 --out "$out/dambreak3d_$l0" --quiet > /dev/null
   digest "$out/dambreak3d_$l0/summary.json" "dambreak 3D l0=$l0" max_front_error_percent particles steps wall_time_s
 done

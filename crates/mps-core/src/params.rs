@@ -98,6 +98,9 @@ pub struct PpeParams {
     pub rel_tol: f64,
     /// Iteration cap of the CG solve (default 5000).
     pub max_iter: usize,
+    /// Preconditioner: `jacobi` (default) or `block-sgs` (half the iterations, but each
+    /// costs twice as much: no net gain measured on 2 cores, docs/benchmarks.md).
+    pub precond: crate::sparse::Preconditioner,
     /// Weight β of the divergence term (ρ/Δt) ∇·u* of the source (default 1).
     pub divergence_weight: f64,
     /// Weight γ of the number-density term γ (ρ/Δt²)(n0 − n*)/n0 of the source;
@@ -118,6 +121,7 @@ impl Default for PpeParams {
         Self {
             rel_tol: 1e-5,
             max_iter: 5000,
+            precond: crate::sparse::Preconditioner::Jacobi,
             divergence_weight: 1.0,
             density_weight: 0.05,
             compressibility: 1e-9,
@@ -135,6 +139,9 @@ pub struct ViscousParams {
     pub rel_tol: f64,
     /// Iteration cap (default 5000).
     pub max_iter: usize,
+    /// Preconditioner: `jacobi` (default) or `block-sgs` (half the iterations, but each
+    /// costs twice as much: no net gain measured on 2 cores, docs/benchmarks.md).
+    pub precond: crate::sparse::Preconditioner,
     /// Laplacian model of the viscous term (default `standard`).
     pub laplacian: LaplacianKind,
 }
@@ -144,6 +151,7 @@ impl Default for ViscousParams {
         Self {
             rel_tol: 1e-8,
             max_iter: 5000,
+            precond: crate::sparse::Preconditioner::Jacobi,
             laplacian: LaplacianKind::Standard,
         }
     }

@@ -10,7 +10,7 @@
 //! 2010 mixed source; α the artificial compressibility). Free-surface
 //! particles and walls far from the fluid are Dirichlet p = 0; dummy particles do not
 //! take part. With ⟨∇²p⟩_i = Σ_j a_ij (p_j − p_i) the matrix −(Laplacian) + α ρ/Δt² is
-//! symmetric positive definite, solved by Jacobi-preconditioned CG warm-started from the
+//! symmetric positive definite, solved by preconditioned CG (Jacobi by default) warm-started from the
 //! previous pressure.
 
 use crate::operators::{LaplacianCoef, Stencil};
@@ -126,6 +126,7 @@ pub fn solve<const D: usize>(
         &CgParams {
             rel_tol: params.rel_tol,
             max_iter: params.max_iter,
+            precond: params.precond,
         },
     )?;
     pressure.iter_mut().for_each(|p| *p = 0.0);

@@ -1,4 +1,5 @@
-//! Sparse symmetric matrices (CSR) and a Jacobi-preconditioned conjugate-gradient solver.
+//! Sparse symmetric matrices (blocked CSR) and a preconditioned conjugate-gradient solver
+//! (Jacobi or block symmetric Gauss–Seidel).
 //!
 //! All reductions (dot products) are computed over fixed chunks of [`CHUNK`] rows whose
 //! partial sums are added in chunk order, so results are bit-identical for any number of
@@ -123,6 +124,20 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     partial.iter().sum()
 }
 
+/// Preconditioner of the CG solve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preconditioner {
+    /// Diagonal (Jacobi).
+    #[default]
+    Jacobi,
+    /// Symmetric Gauss–Seidel on each block of [`CHUNK`] rows (block-Jacobi of SGS):
+    /// M = (D + L) D⁻¹ (D + U) restricted to the diagonal blocks. SPD for SPD A; the
+    /// blocks are fixed, so the result does not depend on the thread count. Particles are
+    /// reordered by cell, so a block is a compact patch of the fluid.
+    BlockSgs,
+}
+
 /// Conjugate-gradient parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CgParams {
@@ -130,6 +145,8 @@ pub struct CgParams {
     pub rel_tol: f64,
     /// Iteration cap (default 10 000).
     pub max_iter: usize,
+    /// Preconditioner (default Jacobi).
+    pub precond: Preconditioner,
 }
 
 impl Default for CgParams {
@@ -137,6 +154,52 @@ impl Default for CgParams {
         Self {
             rel_tol: 1e-6,
             max_iter: 10_000,
+            precond: Preconditioner::default(),
+        }
+    }
+}
+
+/// z = M⁻¹ r on one block (rows base..base+len) for the chosen preconditioner.
+fn precondition_block(
+    kind: Preconditioner,
+    blk: &CsrBlock,
+    base: usize,
+    diag: &[f64],
+    r: &[f64],
+    z: &mut [f64],
+) {
+    let len = r.len();
+    match kind {
+        Preconditioner::Jacobi => {
+            for o in 0..len {
+                z[o] = r[o] / diag[o];
+            }
+        }
+        Preconditioner::BlockSgs => {
+            // Forward sweep (D + L) y = r.
+            for o in 0..len {
+                let (s0, e0) = (blk.row_ptr[o] as usize, blk.row_ptr[o + 1] as usize);
+                let mut acc = r[o];
+                for k in s0..e0 {
+                    let j = blk.col[k] as usize;
+                    if j >= base && j < base + o {
+                        acc -= blk.val[k] * z[j - base];
+                    }
+                }
+                z[o] = acc / diag[o];
+            }
+            // Backward sweep (D + U) z = D y.
+            for o in (0..len).rev() {
+                let (s0, e0) = (blk.row_ptr[o] as usize, blk.row_ptr[o + 1] as usize);
+                let mut acc = z[o] * diag[o];
+                for k in s0..e0 {
+                    let j = blk.col[k] as usize;
+                    if j > base + o && j < base + len {
+                        acc -= blk.val[k] * z[j - base];
+                    }
+                }
+                z[o] = acc / diag[o];
+            }
         }
     }
 }
@@ -169,7 +232,7 @@ pub enum SolverError {
     },
 }
 
-/// Solve A x = b for SPD `a` with Jacobi-preconditioned CG, starting from `x` (warm start).
+/// Solve A x = b for SPD `a` with preconditioned CG, starting from `x` (warm start).
 pub fn pcg(
     a: &CsrMatrix,
     b: &[f64],
@@ -187,17 +250,26 @@ pub fn pcg(
         x.iter_mut().for_each(|v| *v = 0.0);
         return Ok(CgInfo::default());
     }
-    let inv_diag: Vec<f64> = a
+    let diag: Vec<f64> = a
         .diagonal()
         .into_iter()
-        .map(|d| if d > 0.0 { 1.0 / d } else { 1.0 })
+        .map(|d| if d > 0.0 { d } else { 1.0 })
         .collect();
     let mut r = vec![0.0; n];
     a.spmv(x, &mut r);
     r.par_iter_mut()
         .zip(b.par_iter())
         .for_each(|(ri, bi)| *ri = bi - *ri);
-    let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(r, m)| r * m).collect();
+    let mut z = vec![0.0; n];
+    z.par_chunks_mut(CHUNK)
+        .zip(r.par_chunks(CHUNK))
+        .zip(a.blocks.par_iter())
+        .enumerate()
+        .for_each(|(c, ((zc, rc), blk))| {
+            let base = c * CHUNK;
+            let d = &diag[base..base + zc.len()];
+            precondition_block(params.precond, blk, base, d, rc, zc);
+        });
     let mut p = z.clone();
     let mut q = vec![0.0; n];
     let mut rz = dot(&r, &z);
@@ -236,15 +308,19 @@ pub fn pcg(
             .par_chunks_mut(CHUNK)
             .zip(r.par_chunks_mut(CHUNK))
             .zip(z.par_chunks_mut(CHUNK))
+            .zip(a.blocks.par_iter())
             .enumerate()
-            .map(|(c, ((xc, rc), zc))| {
+            .map(|(c, (((xc, rc), zc), blk))| {
                 let base = c * CHUNK;
-                let (mut s_rz, mut s_rr) = (0.0, 0.0);
                 for o in 0..xc.len() {
                     let k = base + o;
                     xc[o] += alpha * p[k];
                     rc[o] -= alpha * q[k];
-                    zc[o] = rc[o] * inv_diag[k];
+                }
+                let d = &diag[base..base + zc.len()];
+                precondition_block(params.precond, blk, base, d, rc, zc);
+                let (mut s_rz, mut s_rr) = (0.0, 0.0);
+                for o in 0..xc.len() {
                     s_rz += rc[o] * zc[o];
                     s_rr += rc[o] * rc[o];
                 }
@@ -309,6 +385,7 @@ mod tests {
             &CgParams {
                 rel_tol: 1e-10,
                 max_iter: 20_000,
+                ..Default::default()
             },
         )
         .unwrap();
@@ -325,6 +402,32 @@ mod tests {
     }
 
     #[test]
+    fn block_sgs_converges_in_fewer_iterations() {
+        let n = 5000;
+        let a = lap1d(n, 1e-3);
+        let b: Vec<f64> = (0..n).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
+        let run = |precond| {
+            let mut x = vec![0.0; n];
+            let p = CgParams {
+                rel_tol: 1e-8,
+                max_iter: 50_000,
+                precond,
+            };
+            (pcg(&a, &b, &mut x, &p).unwrap(), x)
+        };
+        let (ij, xj) = run(Preconditioner::Jacobi);
+        let (is, xs) = run(Preconditioner::BlockSgs);
+        assert!(is.iterations < ij.iterations, "{is:?} vs {ij:?}");
+        let diff = xj
+            .iter()
+            .zip(&xs)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+        let scale = xj.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(diff < 1e-5 * scale, "{diff} vs {scale}");
+    }
+
+    #[test]
     fn pcg_reports_non_convergence() {
         let a = lap1d(2000, 0.0);
         let b = vec![1.0; 2000];
@@ -336,6 +439,7 @@ mod tests {
             &CgParams {
                 rel_tol: 1e-12,
                 max_iter: 5,
+                ..Default::default()
             },
         )
         .unwrap_err();

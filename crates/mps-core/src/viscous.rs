@@ -166,6 +166,7 @@ pub fn solve<const D: usize>(
     let cg = CgParams {
         rel_tol: params.rel_tol,
         max_iter: params.max_iter,
+        precond: params.precond,
     };
     for (k, b) in rhs.iter().enumerate() {
         let mut x: Vec<f64> = fluid.iter().map(|&i| out[i][k]).collect();

@@ -168,7 +168,17 @@ pub fn run<const D: usize>(
                 break;
             }
         }
-        let info = sim.step()?;
+        let info = match sim.step() {
+            Ok(info) => info,
+            Err(e) => {
+                // Keep the monitors up to the failure for diagnosis, then report it.
+                if let Some(d) = &dir {
+                    let path = d.join("monitor.csv");
+                    monitors.write(&path).map_err(|e| io_err(&path, e))?;
+                }
+                return Err(e);
+            }
+        };
         stats.steps += 1;
         stats.timings.add(&info.timings);
         ppe_it += info.ppe_iterations as u64;

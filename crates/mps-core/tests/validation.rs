@@ -266,9 +266,23 @@ fn bad_setups_are_refused() {
 }
 
 /// Plane Couette flow driven by a moving wall (moving-wall particles + no-slip mirror):
-/// the steady profile is linear, u = U (y + w)/(2w).
+/// the steady profile is linear, u = U (y + w)/(2w). With free-slip walls the same moving
+/// wall exerts no shear and the fluid stays at rest.
 #[test]
 fn moving_wall_drives_linear_couette_profile() {
+    let (l2, umax) = couette(mps_core::params::WallSlip::NoSlip);
+    eprintln!("Couette no-slip L2 error {l2:.3} %");
+    assert!(l2 < 2.0, "Couette L2 error {l2} %");
+    let (_, umax_free) = couette(mps_core::params::WallSlip::FreeSlip);
+    eprintln!("Couette free-slip max fluid speed {umax_free:.2e} m/s (no-slip {umax:.3})");
+    assert!(
+        umax_free < 0.01 * 0.05,
+        "free-slip wall dragged the fluid: {umax_free}"
+    );
+}
+
+/// Runs the Couette case; returns (L2 error % of the linear profile, max fluid speed).
+fn couette(slip: mps_core::params::WallSlip) -> (f64, f64) {
     use mps_core::boundary::RampedVelocity;
     use mps_core::domain::Domain;
     use mps_core::lattice::{fill_box, Slab};
@@ -303,6 +317,7 @@ fn moving_wall_drives_linear_couette_profile() {
         spacing: l0,
         gravity: Some(vec![0.0, 0.0]),
         max_dt: Some(0.2 * l0 / u_top),
+        wall_slip: slip,
         ..Default::default()
     };
     let dom = Domain::new([0.0, -w - 6.0 * l0], [len, w + 6.0 * l0]).with_periodic(0);
@@ -333,8 +348,6 @@ fn moving_wall_drives_linear_couette_profile() {
         }
     }
     let l2 = 100.0 * (e2 / n2).sqrt();
-    eprintln!("Couette L2 error {l2:.3} %");
-    assert!(l2 < 2.0, "Couette L2 error {l2} %");
     // The moving wall kept its height and moved with its prescribed velocity.
     let s =
         q.id.iter()
@@ -342,4 +355,9 @@ fn moving_wall_drives_linear_couette_profile() {
             .unwrap();
     assert!((q.pos[s][1] - y_top0).abs() < 1e-12);
     assert!((q.vel[s][0] - u_top).abs() < 1e-12);
+    let umax = (0..q.len())
+        .filter(|&i| q.kind[i] == Kind::Fluid)
+        .map(|i| q.vel[i][0].hypot(q.vel[i][1]))
+        .fold(0.0, f64::max);
+    (l2, umax)
 }

@@ -212,6 +212,12 @@ fn restart_from_checkpoint_reaches_the_same_state() {
         );
     }
     assert_eq!(pa.series.len(), pc.series.len());
+    for (x, y) in pa.series.iter().zip(&pc.series) {
+        assert_eq!(
+            (x.0.to_bits(), x.1.to_bits()),
+            (y.0.to_bits(), y.1.to_bits())
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

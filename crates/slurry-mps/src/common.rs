@@ -26,9 +26,10 @@ pub struct SimOpts {
     /// Write checkpoint.bin every N steps (needs --out).
     #[arg(long, value_name = "N")]
     pub checkpoint_every: Option<u64>,
-    /// Continue from DIR/checkpoint.bin (DIR given by --out).
-    #[arg(long)]
-    pub resume: bool,
+    /// Continue a killed run from DIR/checkpoint.bin, writing on into DIR (same case
+    /// options as the first run; --out may be omitted or must name the same DIR).
+    #[arg(long, value_name = "DIR")]
+    pub resume: Option<PathBuf>,
     /// Stop after N steps of this invocation (for testing restarts).
     #[arg(long, value_name = "N")]
     pub max_steps: Option<u64>,
@@ -43,26 +44,40 @@ pub struct SimOpts {
 impl SimOpts {
     /// Runner options.
     pub fn run_options(&self) -> Result<RunOptions> {
-        if self.out.is_none()
-            && (self.frames_every.is_some() || self.checkpoint_every.is_some() || self.resume)
+        if let (Some(r), Some(o)) = (&self.resume, &self.out) {
+            if r != o {
+                anyhow::bail!(
+                    "--resume {} and --out {} name different directories",
+                    r.display(),
+                    o.display()
+                );
+            }
+        }
+        if self.out_dir().is_none()
+            && (self.frames_every.is_some() || self.checkpoint_every.is_some())
         {
-            anyhow::bail!("--frames-every, --checkpoint-every and --resume need --out DIR");
+            anyhow::bail!("--frames-every and --checkpoint-every need --out DIR");
         }
         if let Some(f) = self.frames_every {
             if !(f > 0.0 && f.is_finite()) {
                 anyhow::bail!("--frames-every must be > 0 seconds, got {f}");
             }
         }
-        if let Some(d) = &self.out {
+        if let Some(d) = self.out_dir() {
             std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
         }
         Ok(RunOptions {
-            out_dir: self.out.clone(),
+            out_dir: self.out_dir().map(Path::to_path_buf),
             frame_interval_s: self.frames_every,
             checkpoint_interval: self.checkpoint_every,
             max_steps: self.max_steps,
-            resume: self.resume,
+            resume: self.resume.is_some(),
         })
+    }
+
+    /// The output directory: --out, or the --resume directory.
+    pub fn out_dir(&self) -> Option<&Path> {
+        self.out.as_deref().or(self.resume.as_deref())
     }
 
     /// Install the rayon thread pool.

@@ -186,7 +186,66 @@ fn bad_input_is_refused_with_a_clear_message() {
         "viscosity_ratio",
     );
     fails_with(&["validate", "hydrostatic", "--dim", "4"], None, "--dim");
-    fails_with(&["validate", "dambreak", "--resume"], None, "resume");
+    fails_with(
+        &["validate", "dambreak", "--resume", "/nonexistent/run"],
+        None,
+        "resume",
+    );
+}
+
+#[test]
+fn killed_run_resumes_to_the_same_front() {
+    let full = tmp("full");
+    let st = bin()
+        .args([
+            "validate",
+            "dambreak",
+            "--spacing",
+            "0.01",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&full)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let part = tmp("part");
+    let st = bin()
+        .args([
+            "validate",
+            "dambreak",
+            "--spacing",
+            "0.01",
+            "--quiet",
+            "--checkpoint-every",
+            "25",
+            "--max-steps",
+            "60",
+            "--out",
+        ])
+        .arg(&part)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let st = bin()
+        .args([
+            "validate",
+            "dambreak",
+            "--spacing",
+            "0.01",
+            "--quiet",
+            "--checkpoint-every",
+            "25",
+            "--resume",
+        ])
+        .arg(&part)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let a = std::fs::read_to_string(full.join("front.csv")).unwrap();
+    let b = std::fs::read_to_string(part.join("front.csv")).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(summary(&full)["steps"], summary(&part)["steps"]);
 }
 
 #[test]

@@ -144,7 +144,7 @@ fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
         .map(|&(t, f)| vec![t, f, t / ts, f / a])
         .collect();
     write_csv(
-        opts.out.as_deref(),
+        opts.out_dir(),
         "front.csv",
         &["t_s", "front_m", "T", "Z"],
         &rows,
@@ -163,7 +163,7 @@ fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
         &mut summary,
         stats_json(&stats, sim.particles.len(), sim.step),
     );
-    write_summary(opts.out.as_deref(), &summary)?;
+    write_summary(opts.out_dir(), &summary)?;
     println!(
         "Dam break {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall",
         solver.spacing,
@@ -208,7 +208,7 @@ fn hydro<const D: usize>(opts: &SimOpts) -> Result<()> {
     let res = hydrostatic::evaluate(&sim, &probe, &case);
     let rows: Vec<Vec<f64>> = res.profile.iter().map(|p| vec![p.0, p.1, p.2]).collect();
     write_csv(
-        opts.out.as_deref(),
+        opts.out_dir(),
         "pressure_profile.csv",
         &["depth_m", "pressure_pa", "exact_pa"],
         &rows,
@@ -228,7 +228,7 @@ fn hydro<const D: usize>(opts: &SimOpts) -> Result<()> {
         &mut summary,
         stats_json(&stats, sim.particles.len(), sim.step),
     );
-    write_summary(opts.out.as_deref(), &summary)?;
+    write_summary(opts.out_dir(), &summary)?;
     println!(
         "Hydrostatic column {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall",
         solver.spacing,
@@ -256,7 +256,7 @@ fn pois(opts: &SimOpts, ratio: Option<f64>) -> Result<()> {
     let cfg = load_config::<poiseuille::PoiseuilleConfig>(
         opts.config.as_deref(),
         SolverParams {
-            spacing: 0.0005,
+            spacing: 0.00025,
             ..Default::default()
         },
     )?;
@@ -273,7 +273,7 @@ fn pois(opts: &SimOpts, ratio: Option<f64>) -> Result<()> {
     let res = poiseuille::evaluate(&sim, &case);
     let rows: Vec<Vec<f64>> = res.profile.iter().map(|p| vec![p.0, p.1, p.2]).collect();
     write_csv(
-        opts.out.as_deref(),
+        opts.out_dir(),
         "profile.csv",
         &["y_m", "u_m_s", "exact_m_s"],
         &rows,
@@ -292,7 +292,7 @@ fn pois(opts: &SimOpts, ratio: Option<f64>) -> Result<()> {
         &mut summary,
         stats_json(&stats, sim.particles.len(), sim.step),
     );
-    write_summary(opts.out.as_deref(), &summary)?;
+    write_summary(opts.out_dir(), &summary)?;
     println!(
         "Bingham Poiseuille, mu_y/eta = {}, l0 = {} m, {} steps (mean dt {:.3e} s), {:.1} s wall",
         case.viscosity_ratio, solver.spacing, sim.step, dt_mean, stats.wall_time_s

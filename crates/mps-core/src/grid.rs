@@ -11,7 +11,7 @@ use crate::vecn::{norm2, Vector};
 use rayon::prelude::*;
 
 /// Chunk size used for deterministic parallel construction.
-const CHUNK: usize = 1024;
+pub const CHUNK: usize = 1024;
 
 /// Counting-sorted cell structure.
 #[derive(Clone, Debug)]

@@ -14,7 +14,7 @@ pub struct SimOpts {
     /// Output directory: summary.json, CSV series, frames/ (VTU + .pvd), checkpoint.bin.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// TOML config with optional [solver] and [case] tables (unknown fields are errors).
+    /// TOML config with optional `[solver]` and `[case]` tables (unknown fields are errors).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Particle spacing l0 in metres (overrides the config).

@@ -8,7 +8,11 @@ use clap::{Parser, Subcommand};
 
 /// MPS simulation of cement–bentonite backfill slurries (and the solver's validation).
 #[derive(Parser)]
-#[command(name = "slurry-mps", version, about, long_about = None)]
+#[command(
+    name = "slurry-mps",
+    version,
+    about = "MPS simulation of cement-bentonite backfill slurries, and the validation and benchmark of its particle solver"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -63,19 +63,19 @@ pub fn apply<const D: usize>(
 /// particle is closer than g to the surface, or behind it: it is moved back along x_ji by
 /// the worst violation, and its velocity component towards j is removed. This closes the
 /// diagonal gaps of a wall lattice (at 3-D corners a particle can slip between wall
-/// particles without ever coming within the collision distance of one). Returns how many
-/// particles were corrected.
+/// particles without ever coming within the collision distance of one). `st` holds the
+/// positions to check; the corrected (position, velocity) of each violating fluid
+/// particle is returned, for the caller to apply.
 pub fn wall_guard<const D: usize>(
     st: &Stencil<D>,
     kind: &[Kind],
     wall_distance: &[f64],
-    pos: &mut [Vector<D>],
-    vel: &mut [Vector<D>],
+    vel: &[Vector<D>],
     params: &CollisionParams,
-) -> usize {
+) -> Vec<Option<(Vector<D>, Vector<D>)>> {
     let gap = params.wall_gap * st.consts.l0;
     let reach = st.consts.re_nd;
-    let fixes: Vec<Option<(Vector<D>, Vector<D>)>> = (0..st.len())
+    (0..st.len())
         .into_par_iter()
         .with_min_len(MIN_LEN)
         .map(|i| {
@@ -98,7 +98,7 @@ pub fn wall_guard<const D: usize>(
             if worst <= 0.0 {
                 return None;
             }
-            let mut x = pos[i];
+            let mut x = st.pos[i];
             let mut u = vel[i];
             let un: f64 = (0..D).map(|k| u[k] * dir[k]).sum();
             for k in 0..D {
@@ -109,14 +109,5 @@ pub fn wall_guard<const D: usize>(
             }
             Some((x, u))
         })
-        .collect();
-    let mut count = 0;
-    for (i, f) in fixes.into_iter().enumerate() {
-        if let Some((x, u)) = f {
-            pos[i] = x;
-            vel[i] = u;
-            count += 1;
-        }
-    }
-    count
+        .collect()
 }

@@ -395,17 +395,22 @@ impl<const D: usize> Simulation<D> {
         }
         if self.params.collision.enabled && self.params.collision.wall_gap >= 0.0 {
             let st_new = Stencil {
-                pos: &new_pos.clone(),
+                pos: &new_pos,
                 ..st
             };
-            collision::wall_guard(
+            let fixes = collision::wall_guard(
                 &st_new,
                 &p.kind,
                 &p.wall_distance,
-                &mut new_pos,
-                &mut new_vel,
+                &new_vel,
                 &self.params.collision,
             );
+            for (i, f) in fixes.into_iter().enumerate() {
+                if let Some((x, u)) = f {
+                    new_pos[i] = x;
+                    new_vel[i] = u;
+                }
+            }
         }
         let surface_count = surface.iter().filter(|&&s| s).count();
         // Commit.

@@ -16,8 +16,6 @@ pub const CHUNK: usize = 1024;
 /// Counting-sorted cell structure.
 #[derive(Clone, Debug)]
 pub struct CellGrid<const D: usize> {
-    origin: Vector<D>,
-    cell: [f64; D],
     dims: [usize; D],
     periodic: Option<usize>,
     /// Start of each cell in `sorted` (length = cells + 1).
@@ -75,8 +73,6 @@ impl<const D: usize> CellGrid<D> {
             *s += 1;
         }
         Self {
-            origin,
-            cell,
             dims,
             periodic: domain.periodic,
             cell_start,
@@ -129,16 +125,6 @@ impl<const D: usize> CellGrid<D> {
                 f(j as usize);
             }
         }
-    }
-
-    /// Cell sizes (m).
-    pub fn cell_size(&self) -> [f64; D] {
-        self.cell
-    }
-
-    /// Origin of the cell lattice (m).
-    pub fn origin(&self) -> Vector<D> {
-        self.origin
     }
 }
 
@@ -248,11 +234,6 @@ impl NeighbourList {
             b.start[o + 1]
         };
         &b.idx[b.start[o] as usize..end as usize]
-    }
-
-    /// Total number of stored pairs.
-    pub fn pairs(&self) -> usize {
-        self.blocks.iter().map(|b| b.idx.len()).sum()
     }
 }
 

@@ -14,6 +14,17 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
+/// Run `slurry-mps ARGS --out DIR` (or with DIR as the last argument's value) and
+/// require success.
+fn run_ok(args: &[&str], dir: &std::path::Path) {
+    let out = bin().args(args).arg(dir).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 fn summary(dir: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
@@ -62,8 +73,8 @@ fn dambreak_writes_summary_front_csv_and_frames() {
 #[test]
 fn hydrostatic_and_poiseuille_summary_keys() {
     let d = tmp("hydro");
-    let st = bin()
-        .args([
+    run_ok(
+        &[
             "validate",
             "hydrostatic",
             "--dim",
@@ -72,15 +83,13 @@ fn hydrostatic_and_poiseuille_summary_keys() {
             "0.02",
             "--quiet",
             "--out",
-        ])
-        .arg(&d)
-        .status()
-        .unwrap();
-    assert!(st.success());
+        ],
+        &d,
+    );
     assert!(summary(&d)["pressure_error_percent"].as_f64().unwrap() < 5.0);
     let d = tmp("pois");
-    let st = bin()
-        .args([
+    run_ok(
+        &[
             "validate",
             "poiseuille",
             "--viscosity-ratio",
@@ -89,11 +98,9 @@ fn hydrostatic_and_poiseuille_summary_keys() {
             "0.001",
             "--quiet",
             "--out",
-        ])
-        .arg(&d)
-        .status()
-        .unwrap();
-    assert!(st.success());
+        ],
+        &d,
+    );
     assert!(summary(&d)["l2_error_percent"].as_f64().is_some());
 }
 
@@ -196,22 +203,20 @@ fn bad_input_is_refused_with_a_clear_message() {
 #[test]
 fn killed_run_resumes_to_the_same_front() {
     let full = tmp("full");
-    let st = bin()
-        .args([
+    run_ok(
+        &[
             "validate",
             "dambreak",
             "--spacing",
             "0.01",
             "--quiet",
             "--out",
-        ])
-        .arg(&full)
-        .status()
-        .unwrap();
-    assert!(st.success());
+        ],
+        &full,
+    );
     let part = tmp("part");
-    let st = bin()
-        .args([
+    run_ok(
+        &[
             "validate",
             "dambreak",
             "--spacing",
@@ -222,13 +227,11 @@ fn killed_run_resumes_to_the_same_front() {
             "--max-steps",
             "60",
             "--out",
-        ])
-        .arg(&part)
-        .status()
-        .unwrap();
-    assert!(st.success());
-    let st = bin()
-        .args([
+        ],
+        &part,
+    );
+    run_ok(
+        &[
             "validate",
             "dambreak",
             "--spacing",
@@ -237,11 +240,9 @@ fn killed_run_resumes_to_the_same_front() {
             "--checkpoint-every",
             "25",
             "--resume",
-        ])
-        .arg(&part)
-        .status()
-        .unwrap();
-    assert!(st.success());
+        ],
+        &part,
+    );
     let a = std::fs::read_to_string(full.join("front.csv")).unwrap();
     let b = std::fs::read_to_string(part.join("front.csv")).unwrap();
     assert_eq!(a, b);

@@ -22,8 +22,10 @@
 //!   the text and the known inconsistencies), built into the binary and
 //!   available through [`paper::paper`].
 //!
-//! Planned (not here yet): rheology and its ageing with time (bi-viscosity
-//! Bingham parameters, the paper's Eq. 8/9 fits), the JHS A 313 flow test and
+//! * [`rheology`]: viscosity laws (bi-viscosity Bingham, Herschel–Bulkley,
+//!   Papanastasiou) and the sources of their parameters as the slurry ages.
+//!
+//! Planned (not here yet): the paper's Eq. 8/9 fits, the JHS A 313 flow test and
 //! the JSCE F 522 bleeding test set-ups, and the inverse analysis that fits
 //! yield stress and plastic viscosity to measured spread and stoppage time.
 //!
@@ -50,3 +52,4 @@
 
 pub mod mix;
 pub mod paper;
+pub mod rheology;

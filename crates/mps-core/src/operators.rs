@@ -259,9 +259,11 @@ pub fn laplacian<const D: usize>(
 
 /// Velocity-gradient tensor G_ab = ∂u_a/∂x_b with the corrected gradient (C_i from
 /// [`correction_matrices`]) over neighbours with `include(j)`, for `active(i)`.
+/// `u(i, j)` is the velocity of particle j as seen from particle i (j's own velocity,
+/// or for a wall neighbour a mirrored one; `u(i, i)` is i's own).
 pub fn velocity_gradient<const D: usize>(
     st: &Stencil<D>,
-    u: &[Vector<D>],
+    u: impl Fn(usize, usize) -> Vector<D> + Sync,
     corr: &[Matrix<D>],
     include: impl Fn(usize) -> bool + Sync,
     active: impl Fn(usize) -> bool + Sync,
@@ -278,11 +280,13 @@ pub fn velocity_gradient<const D: usize>(
             }
             // m[a][c] = (1/n0) Σ (u_j − u_i)_a x_c w / r²; G = m · C.
             let mut m = [[0.0; D]; D];
+            let ui = u(i, i);
             st.pairs(i, re, |j, x, r| {
                 if include(j) {
                     let f = weight(r, re) / (r * r * n0);
+                    let uj = u(i, j);
                     for a in 0..D {
-                        let du = (u[j][a] - u[i][a]) * f;
+                        let du = (uj[a] - ui[a]) * f;
                         for c in 0..D {
                             m[a][c] += du * x[c];
                         }

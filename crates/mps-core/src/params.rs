@@ -144,6 +144,12 @@ pub struct ViscousParams {
     pub precond: crate::sparse::Preconditioner,
     /// Laplacian model of the viscous term (default `standard`).
     pub laplacian: LaplacianKind,
+    /// Shear rate for the rheology: give no-slip wall neighbours the mirrored velocity of
+    /// the viscous step (true) or their own wall velocity (false, default). Measured
+    /// (docs/validation.md): the mirror brings the 3-D cylinder spread from −2.2 % to 0.0 %
+    /// of the Roussel–Coussot value at 3 mm, but raises the bi-viscosity Poiseuille error
+    /// at μ_y/η = 100 from 1.8 % to 3.7 %.
+    pub mirror_shear_rate: bool,
 }
 
 impl Default for ViscousParams {
@@ -153,6 +159,7 @@ impl Default for ViscousParams {
             max_iter: 5000,
             precond: crate::sparse::Preconditioner::Jacobi,
             laplacian: LaplacianKind::Standard,
+            mirror_shear_rate: false,
         }
     }
 }

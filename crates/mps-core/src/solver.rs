@@ -22,7 +22,7 @@ use crate::free_surface;
 use crate::grid::{CellGrid, NeighbourList};
 use crate::kernel::LatticeConstants;
 use crate::operators::{self, Stencil, MIN_LEN};
-use crate::params::{GradientKind, GradientReference, SolverParams};
+use crate::params::{GradientKind, GradientReference, SolverParams, WallSlip};
 use crate::particles::{Kind, Particles};
 use crate::ppe::{self, PpeInput};
 use crate::rheology::Rheology;
@@ -54,6 +54,9 @@ pub struct Simulation<const D: usize> {
     pub rheology: Box<dyn Rheology>,
     /// Wall motions; wall particles with body id b ≥ 1 follow `motions[b − 1]`.
     pub motions: Vec<Box<dyn WallMotion<D>>>,
+    /// Wall condition per wall body (index = body id; 0 = static walls). Defaults to
+    /// `params.wall_slip` for every body; a case may change entries after `new`.
+    pub body_slip: Vec<WallSlip>,
     /// Simulation time (s).
     pub time_s: f64,
     /// Steps taken.
@@ -120,7 +123,9 @@ impl<const D: usize> Simulation<D> {
             }
         }
         let gravity = params.gravity_vec::<D>();
+        let body_slip = vec![params.wall_slip; motions.len() + 1];
         let mut sim = Self {
+            body_slip,
             particles,
             domain,
             params,
@@ -242,8 +247,41 @@ impl<const D: usize> Simulation<D> {
         let gamma: Vec<f64> = if newtonian {
             vec![0.0; p.len()]
         } else {
-            let corr_n = operators::correction_matrices(&st, not_dummy);
-            let g = operators::velocity_gradient(&st, &p.vel, &corr_n, |_| true, is_fluid);
+            // Shear rate from fluid and no-slip wall neighbours (free-slip walls and
+            // dummies are left out); with `mirror_shear_rate` a no-slip wall particle
+            // carries the mirrored velocity of the viscous step (exact for a linear
+            // profile at the wall), else its own wall velocity.
+            let slip = &self.body_slip;
+            let mirror = self.params.viscous.mirror_shear_rate;
+            let no_slip_wall =
+                |j: usize| p.kind[j] == Kind::Wall && slip[p.body[j] as usize] == WallSlip::NoSlip;
+            let include = |j: usize| p.kind[j] == Kind::Fluid || no_slip_wall(j);
+            let gaps = if mirror {
+                viscous::wall_gaps(
+                    &st,
+                    &p.kind,
+                    &p.body,
+                    slip,
+                    &p.wall_distance,
+                    self.consts.re_nd,
+                )
+            } else {
+                Vec::new()
+            };
+            let corr_g = operators::correction_matrices(&st, include);
+            let u = |i: usize, j: usize| {
+                if i == j || p.kind[j] == Kind::Fluid || !mirror {
+                    return p.vel[j];
+                }
+                let (uw, ui) = (p.vel[j], p.vel[i]);
+                let s = p.wall_distance[j] / gaps[i];
+                let mut v = uw;
+                for k in 0..D {
+                    v[k] -= s * (ui[k] - uw[k]);
+                }
+                v
+            };
+            let g = operators::velocity_gradient(&st, u, &corr_g, include, is_fluid);
             g.iter().map(operators::shear_rate).collect()
         };
         let time = self.time_s;
@@ -272,7 +310,8 @@ impl<const D: usize> Simulation<D> {
                 gravity: self.gravity,
                 dt,
                 wall_distance: &p.wall_distance,
-                slip: self.params.wall_slip,
+                body: &p.body,
+                body_slip: &self.body_slip,
             },
             &self.params.viscous,
         )

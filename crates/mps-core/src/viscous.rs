@@ -6,7 +6,8 @@
 //!
 //! with a_ij the Laplacian pair coefficient and μ_ij = 2 μ_i μ_j/(μ_i + μ_j) the harmonic
 //! mean (a wall neighbour takes μ_i). Wall and dummy neighbours enter with a mirrored
-//! velocity (no-slip) or are left out (free-slip). The mirror (Morris, Fox & Zhu 1997)
+//! velocity (no-slip) or are left out (free-slip); the condition is set per wall body, so
+//! a no-slip plate and free-slip symmetry planes can coexist. The mirror (Morris, Fox & Zhu 1997)
 //! extrapolates the fluid velocity linearly through the wall surface so that u = u_wall
 //! *at the surface*, not at the wall particles: u_j = u_w − (d_j/d_i)(u_i − u_w), with d_j
 //! the wall particle's distance behind the surface and d_i = min_j (r_ij − d_j) the fluid
@@ -52,8 +53,41 @@ pub struct ViscousInput<'a, const D: usize> {
     pub dt: f64,
     /// Wall particles: distance behind the wall surface (m).
     pub wall_distance: &'a [f64],
-    /// Wall condition.
-    pub slip: WallSlip,
+    /// Wall body of each particle (0 = static walls).
+    pub body: &'a [u16],
+    /// Wall condition of each body, indexed by body id.
+    pub body_slip: &'a [WallSlip],
+}
+
+/// Distance of each fluid particle to the nearest no-slip wall surface,
+/// d_i = min_j (r_ij − d_j) over no-slip wall/dummy neighbours within `re`, at least
+/// 0.1 l0 (∞ for particles without such neighbours and for non-fluid particles).
+pub fn wall_gaps<const D: usize>(
+    st: &Stencil<D>,
+    kind: &[Kind],
+    body: &[u16],
+    body_slip: &[WallSlip],
+    wall_distance: &[f64],
+    re: f64,
+) -> Vec<f64> {
+    let dmin = 0.1 * st.consts.l0;
+    let any = body_slip.contains(&WallSlip::NoSlip);
+    (0..st.len())
+        .into_par_iter()
+        .with_min_len(crate::operators::MIN_LEN)
+        .map(|i| {
+            let mut d = f64::INFINITY;
+            if any && kind[i] == Kind::Fluid {
+                st.pairs(i, re, |j, _, r| {
+                    if kind[j] != Kind::Fluid && body_slip[body[j] as usize] == WallSlip::NoSlip {
+                        d = d.min(r - wall_distance[j]);
+                    }
+                });
+                d = d.max(dmin);
+            }
+            d
+        })
+        .collect()
 }
 
 #[inline]
@@ -91,25 +125,21 @@ pub fn solve<const D: usize>(
     for (r, &i) in fluid.iter().enumerate() {
         row_of[i] = r as u32;
     }
-    let walls_in = input.slip == WallSlip::NoSlip;
+    // A wall or dummy neighbour enters the viscous term only if its body is no-slip.
+    let no_slip = |j: usize| {
+        input.kind[j] != Kind::Fluid && input.body_slip[input.body[j] as usize] == WallSlip::NoSlip
+    };
+    let walls_in = input.body_slip.contains(&WallSlip::NoSlip);
     let m = fluid.len();
-    // Distance of each fluid particle to the wall surface (∞ if no wall neighbour).
-    let dmin = 0.1 * st.consts.l0;
-    let wall_gap: Vec<f64> = fluid
-        .par_iter()
-        .with_min_len(crate::operators::MIN_LEN)
-        .map(|&i| {
-            let mut d = f64::INFINITY;
-            if walls_in {
-                st.pairs(i, re, |j, _, r| {
-                    if input.kind[j] != Kind::Fluid {
-                        d = d.min(r - input.wall_distance[j]);
-                    }
-                });
-            }
-            d.max(dmin)
-        })
-        .collect();
+    let gaps = wall_gaps(
+        st,
+        input.kind,
+        input.body,
+        input.body_slip,
+        input.wall_distance,
+        re,
+    );
+    let wall_gap: Vec<f64> = fluid.iter().map(|&i| gaps[i]).collect();
     let mirror = |row: usize, j: usize| 1.0 + input.wall_distance[j] / wall_gap[row];
     let matrix = CsrMatrix::from_rows(m, |row, entries| {
         let i = fluid[row];
@@ -119,7 +149,7 @@ pub fn solve<const D: usize>(
         st.pairs(i, re, |j, _, r| {
             let b = match input.kind[j] {
                 Kind::Fluid => coef.at(r) * harmonic(mu_i, input.viscosity[j]),
-                _ if walls_in => coef.at(r) * mu_i * mirror(row, j),
+                _ if no_slip(j) => coef.at(r) * mu_i * mirror(row, j),
                 _ => return,
             };
             diag += b;
@@ -140,7 +170,7 @@ pub fn solve<const D: usize>(
             if walls_in {
                 let mu_i = input.viscosity[i];
                 st.pairs(i, re, |j, _, r| {
-                    if input.kind[j] != Kind::Fluid {
+                    if no_slip(j) {
                         let c = coef.at(r) * mu_i * mirror(row, j);
                         for k in 0..D {
                             b[k] += c * input.velocity[j][k];

@@ -4,8 +4,10 @@ use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use mps_core::io::write_atomic;
-use mps_core::runner::RunOptions;
+use mps_core::runner::{run as run_sim, Probe, RunOptions, RunStats};
+use mps_core::Simulation;
 use serde::de::DeserializeOwned;
+use serde_json::json;
 use std::path::{Path, PathBuf};
 
 /// Options every simulation command accepts.
@@ -172,4 +174,52 @@ pub fn write_csv(out: Option<&Path>, name: &str, header: &[&str], rows: &[Vec<f6
             .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
+}
+
+/// Run with a progress bar.
+pub fn drive<const D: usize>(
+    sim: &mut Simulation<D>,
+    probe: &mut dyn Probe<D>,
+    opts: &SimOpts,
+    label: &str,
+) -> Result<RunStats> {
+    let ro = opts.run_options()?;
+    let pb = progress(opts.quiet, label);
+    let stats = run_sim(sim, probe, &ro, &mut |f, info| {
+        pb.set_position((f * 1000.0) as u64);
+        if info.step % 20 == 0 {
+            pb.set_message(format!(
+                "step {} t={:.4}s ppe {} it",
+                info.step, info.time_s, info.ppe_iterations
+            ));
+        }
+    })?;
+    pb.finish_and_clear();
+    Ok(stats)
+}
+
+/// Run statistics as JSON (particles, steps, wall time, iterations, time split).
+pub fn stats_json(stats: &RunStats, particles: usize, sim_steps: u64) -> serde_json::Value {
+    json!({
+        "particles": particles,
+        "steps": sim_steps,
+        "wall_time_s": stats.wall_time_s,
+        "ppe_iterations_mean": stats.ppe_iterations_mean,
+        "viscous_iterations_mean": stats.viscous_iterations_mean,
+        "particle_steps_per_s": particles as f64 * stats.steps as f64 / stats.wall_time_s.max(1e-12),
+        "time_split_s": {
+            "neighbour": stats.timings.neighbour_s,
+            "assembly": stats.timings.assembly_s,
+            "ppe": stats.timings.ppe_s,
+            "viscous": stats.timings.viscous_s,
+            "rest": stats.timings.rest_s,
+        },
+    })
+}
+
+/// Merge the keys of object `b` into object `a`.
+pub fn merge(a: &mut serde_json::Value, b: serde_json::Value) {
+    if let (Some(a), serde_json::Value::Object(b)) = (a.as_object_mut(), b) {
+        a.extend(b);
+    }
 }

@@ -3,6 +3,8 @@
 
 mod commands;
 mod common;
+mod plot;
+mod report;
 
 use clap::{Parser, Subcommand};
 
@@ -26,6 +28,18 @@ enum Command {
     Bench(commands::bench::BenchArgs),
     /// Mix design of a slurry: volumes, density, w/c, volume fractions.
     Mix(commands::mix::MixArgs),
+    /// Fast 1-D (Kynch) model of the JSCE F 522 bleeding test: bleeding rate, its
+    /// kinetics and the cement profile after 24 h.
+    #[command(name = "bleed-1d")]
+    Bleed1d(commands::bleed1d::Bleed1dArgs),
+    /// Fit the paper's ageing laws (Eq. 8 flow decay, Eq. 9 KWW, linear build-up) to its
+    /// data, check the paper's own fits, and give the working time.
+    Fit(commands::fit::FitArgs),
+    /// JHS A 313 cylinder flow test: spread diameter and stoppage time of a slurry.
+    Flow(commands::flow::FlowArgs),
+    /// Inverse analysis of the flow test: yield stress and plastic viscosity per case and
+    /// age from measured spread and stoppage time, by repeated 3-D MPS runs.
+    Invert(commands::invert::InvertArgs),
 }
 
 /// Fix glibc's mmap threshold at 256 KiB. By default glibc raises the threshold after
@@ -53,6 +67,10 @@ fn main() {
         Command::Validate(a) => commands::validate::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Mix(a) => commands::mix::run(a),
+        Command::Bleed1d(a) => commands::bleed1d::run(a),
+        Command::Fit(a) => commands::fit::run(a),
+        Command::Flow(a) => commands::flow::run(a),
+        Command::Invert(a) => commands::invert::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

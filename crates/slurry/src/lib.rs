@@ -24,8 +24,23 @@
 //!
 //! * [`rheology`]: viscosity laws (bi-viscosity Bingham, Herschel–Bulkley,
 //!   Papanastasiou) and the sources of their parameters as the slurry ages.
+//! * [`settling`]: drift laws of the solid phases relative to the mixture
+//!   (Stokes with a choice of viscosity, Richardson–Zaki hindrance, yield-stress
+//!   arrest), shared by the 1-D and the MPS bleeding models.
+//! * [`bleed1d`]: the fast 1-D (Kynch) model of the JSCE F 522 bleeding test,
+//!   with the calibration of its one free constant.
+//! * [`ageing`]: fitted ageing laws: the paper's Eq. 9 (KWW yield stress) and
+//!   linear structural build-up as [`rheology::AgeingSource`]s, the paper's
+//!   Eq. 8 flow decay, and the consistency check of the paper's own fits.
+//! * [`lsq`]: a small Levenberg–Marquardt least-squares fitter with standard
+//!   errors, used by [`ageing`].
+//! * [`working_time`]: the age at which a spread-vs-age curve falls below a
+//!   workability threshold (default 180 mm).
+//! * [`inverse`]: the inverse analysis of the flow test: yield stress and plastic
+//!   viscosity from a measured spread and stoppage time, over a forward-model trait
+//!   (the 3-D MPS flow test, or an analytic stand-in), with an on-disk run cache.
 //!
-//! Planned (not here yet): the paper's Eq. 8/9 fits, the JHS A 313 flow test and
+//! Planned (not here yet): the JHS A 313 flow test and
 //! the JSCE F 522 bleeding test set-ups, and the inverse analysis that fits
 //! yield stress and plastic viscosity to measured spread and stoppage time.
 //!
@@ -50,6 +65,13 @@
 
 #![warn(missing_docs)]
 
+pub mod ageing;
+pub mod bleed1d;
+pub mod flow_test;
+pub mod inverse;
+pub mod lsq;
 pub mod mix;
 pub mod paper;
 pub mod rheology;
+pub mod settling;
+pub mod working_time;

@@ -1,5 +1,9 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod bleed1d;
+pub mod fit;
+pub mod flow;
+pub mod invert;
 pub mod mix;
 pub mod validate;

@@ -1,11 +1,10 @@
 //! `slurry-mps validate <case>`: the solver against references produced by others.
 
-use crate::common::{load_config, progress, write_csv, write_summary, SimOpts};
+use crate::common::{drive, load_config, merge, stats_json, write_csv, write_summary, SimOpts};
 use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
 use mps_core::cases::{dambreak, hydrostatic, poiseuille};
-use mps_core::runner::{run as run_sim, Probe, RunStats};
-use mps_core::{Simulation, SolverParams};
+use mps_core::SolverParams;
 use serde_json::json;
 
 /// Arguments of `validate`.
@@ -68,52 +67,6 @@ fn solver_with_spacing(mut s: SolverParams, opts: &SimOpts) -> SolverParams {
         s.spacing = l0;
     }
     s
-}
-
-/// Run with a progress bar.
-pub fn drive<const D: usize>(
-    sim: &mut Simulation<D>,
-    probe: &mut dyn Probe<D>,
-    opts: &SimOpts,
-    label: &str,
-) -> Result<RunStats> {
-    let ro = opts.run_options()?;
-    let pb = progress(opts.quiet, label);
-    let stats = run_sim(sim, probe, &ro, &mut |f, info| {
-        pb.set_position((f * 1000.0) as u64);
-        if info.step % 20 == 0 {
-            pb.set_message(format!(
-                "step {} t={:.4}s ppe {} it",
-                info.step, info.time_s, info.ppe_iterations
-            ));
-        }
-    })?;
-    pb.finish_and_clear();
-    Ok(stats)
-}
-
-fn stats_json(stats: &RunStats, particles: usize, sim_steps: u64) -> serde_json::Value {
-    json!({
-        "particles": particles,
-        "steps": sim_steps,
-        "wall_time_s": stats.wall_time_s,
-        "ppe_iterations_mean": stats.ppe_iterations_mean,
-        "viscous_iterations_mean": stats.viscous_iterations_mean,
-        "particle_steps_per_s": particles as f64 * stats.steps as f64 / stats.wall_time_s.max(1e-12),
-        "time_split_s": {
-            "neighbour": stats.timings.neighbour_s,
-            "assembly": stats.timings.assembly_s,
-            "ppe": stats.timings.ppe_s,
-            "viscous": stats.timings.viscous_s,
-            "rest": stats.timings.rest_s,
-        },
-    })
-}
-
-fn merge(a: &mut serde_json::Value, b: serde_json::Value) {
-    if let (Some(a), serde_json::Value::Object(b)) = (a.as_object_mut(), b) {
-        a.extend(b);
-    }
 }
 
 fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {

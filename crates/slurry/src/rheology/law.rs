@@ -44,10 +44,13 @@ impl RheologyParams {
             return bad("yield stress (Pa)", self.yield_stress_pa, ">= 0");
         }
         if !(self.plastic_viscosity_pa_s > 0.0 && self.plastic_viscosity_pa_s.is_finite()) {
-            return bad("plastic viscosity (Pa s)", self.plastic_viscosity_pa_s, "> 0");
+            return bad(
+                "plastic viscosity (Pa s)",
+                self.plastic_viscosity_pa_s,
+                "> 0",
+            );
         }
-        if !(self.critical_shear_rate_per_s > 0.0 && self.critical_shear_rate_per_s.is_finite())
-        {
+        if !(self.critical_shear_rate_per_s > 0.0 && self.critical_shear_rate_per_s.is_finite()) {
             return bad(
                 "critical shear rate (1/s)",
                 self.critical_shear_rate_per_s,

@@ -88,7 +88,8 @@ impl PiecewiseLinearSource {
             });
         }
         for i in 1..ages_s.len() {
-            if !(ages_s[i] > ages_s[i - 1]) {
+            // NaN-safe: anything but a strict increase is an error.
+            if ages_s[i].partial_cmp(&ages_s[i - 1]) != Some(std::cmp::Ordering::Greater) {
                 return Err(SourceError::Order {
                     index: i,
                     age_s: ages_s[i],

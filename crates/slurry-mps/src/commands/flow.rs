@@ -1,0 +1,303 @@
+//! `slurry-mps flow`: the JHS A 313 cylinder flow test of a slurry.
+
+use crate::common::{drive, load_config, merge, stats_json, write_csv, write_summary, SimOpts};
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use mps_core::params::WallSlip;
+use mps_core::SolverParams;
+use serde_json::json;
+use slurry::flow_test::{self, FlowProbe, FlowTestConfig, Symmetry};
+use slurry::mix::paper_case;
+use slurry::paper::paper;
+use slurry::rheology::{AgeingSource, PiecewiseLinearSource, RheologyParams, ViscosityLaw};
+
+/// Arguments of `flow`.
+#[derive(Args)]
+pub struct FlowArgs {
+    /// Yield stress τy (Pa, ≥ 0). Overrides --case/--age and the config.
+    #[arg(long, value_name = "PA")]
+    yield_stress: Option<f64>,
+    /// Plastic viscosity η (Pa·s, > 0). Overrides --case/--age and the config.
+    #[arg(long, value_name = "PA_S")]
+    plastic_viscosity: Option<f64>,
+    /// Critical shear rate γ̇c of the bi-viscosity switch (1/s, > 0; paper: 0.05).
+    #[arg(long, value_name = "PER_S")]
+    critical_shear_rate: Option<f64>,
+    /// Viscosity law.
+    #[arg(long, value_enum)]
+    law: Option<Law>,
+    /// Slurry density (kg/m³). Default: the mix design of --case, else 1191 (Table 2).
+    #[arg(long, value_name = "KG_M3")]
+    density: Option<f64>,
+    /// Particle size l0 (mm, default 2: the paper's). Overrides --spacing.
+    #[arg(long, value_name = "MM")]
+    particle_size: Option<f64>,
+    /// Cylinder inner diameter (mm, default 80).
+    #[arg(long, value_name = "MM")]
+    cylinder_diameter: Option<f64>,
+    /// Cylinder height = fill height (mm, default 80).
+    #[arg(long, value_name = "MM")]
+    cylinder_height: Option<f64>,
+    /// Cylinder lift speed (mm/s, default 500; the paper does not state it, see
+    /// docs/decisions.md).
+    #[arg(long, value_name = "MM_S")]
+    lift_speed: Option<f64>,
+    /// Plate wall condition (default no-slip).
+    #[arg(long, value_enum)]
+    plate: Option<Plate>,
+    /// Cylinder wall condition (default free-slip, see docs/decisions.md).
+    #[arg(long, value_enum)]
+    cylinder_wall: Option<Plate>,
+    /// Full model, or one quadrant with two free-slip mirror planes (default quarter).
+    #[arg(long, value_enum)]
+    symmetry: Option<Sym>,
+    /// Plate radius (mm). Default: 1.3 × the Roussel–Coussot stop radius, ≥ 2 D, ≤ 400.
+    #[arg(long, value_name = "MM")]
+    plate_radius: Option<f64>,
+    /// Give up after this much simulated time (s, default 4).
+    #[arg(long, value_name = "S")]
+    max_time: Option<f64>,
+    /// Dimension: 3 (cylinder) or 2 (plane column, the heap analogue).
+    #[arg(long, default_value_t = 3)]
+    dim: usize,
+    /// Built-in paper case (Case-1, Case-2): rheology from Table 8 interpolated at --age.
+    #[arg(long, value_name = "NAME")]
+    case: Option<String>,
+    /// Slurry age for --case (min, within the Table 8 ages 0–60).
+    #[arg(long, value_name = "MIN")]
+    age: Option<f64>,
+    #[command(flatten)]
+    sim: SimOpts,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Law {
+    BiViscosity,
+    HerschelBulkley,
+    Papanastasiou,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Plate {
+    NoSlip,
+    FreeSlip,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Sym {
+    Quarter,
+    Full,
+}
+
+/// Rheology of a paper case at an age (min): Table 8 interpolated piecewise-linearly.
+pub fn case_rheology(case: &str, age_min: f64) -> Result<RheologyParams> {
+    let inv = paper().rheology_inverse_for(case).with_context(|| {
+        format!(
+            "unknown case '{case}' (built-in: {})",
+            paper().case_names().join(", ")
+        )
+    })?;
+    let (a0, a1) = (inv.age_min[0], inv.age_min[inv.age_min.len() - 1]);
+    if !(age_min >= a0 && age_min <= a1) {
+        bail!("--age {age_min} min is outside the data of {case} ({a0}-{a1} min)");
+    }
+    let params: Vec<RheologyParams> = inv
+        .yield_stress_pa
+        .iter()
+        .zip(&inv.plastic_viscosity_pa_s)
+        .map(|(&t, &e)| RheologyParams::bingham(t, e, inv.critical_shear_rate_per_s))
+        .collect();
+    let ages: Vec<f64> = inv.age_min.iter().map(|m| m * 60.0).collect();
+    let src = PiecewiseLinearSource::new(ages, params)?;
+    Ok(src.params_at(age_min * 60.0))
+}
+
+/// Apply the command-line overrides to a config.
+fn configure(a: &FlowArgs, mut case: FlowTestConfig) -> Result<FlowTestConfig> {
+    if let Some(name) = &a.case {
+        let age = a.age.context("--case needs --age MIN")?;
+        case.rheology = case_rheology(name, age)?;
+        case.density_kg_m3 = paper_case(name)?.design().density_kg_m3;
+    } else if a.age.is_some() {
+        bail!("--age needs --case NAME");
+    }
+    let r = &mut case.rheology;
+    if let Some(v) = a.yield_stress {
+        r.yield_stress_pa = v;
+    }
+    if let Some(v) = a.plastic_viscosity {
+        r.plastic_viscosity_pa_s = v;
+    }
+    if let Some(v) = a.critical_shear_rate {
+        r.critical_shear_rate_per_s = v;
+    }
+    if let Some(l) = a.law {
+        case.law = match l {
+            Law::BiViscosity => ViscosityLaw::BiViscosity,
+            Law::HerschelBulkley => ViscosityLaw::HerschelBulkley,
+            Law::Papanastasiou => ViscosityLaw::Papanastasiou,
+        };
+    }
+    if let Some(v) = a.density {
+        case.density_kg_m3 = v;
+    }
+    if let Some(v) = a.cylinder_diameter {
+        case.cylinder_diameter_m = v * 1e-3;
+    }
+    if let Some(v) = a.cylinder_height {
+        case.cylinder_height_m = v * 1e-3;
+    }
+    if let Some(v) = a.lift_speed {
+        case.lift_speed_m_s = v * 1e-3;
+    }
+    if let Some(p) = a.plate {
+        case.plate = match p {
+            Plate::NoSlip => WallSlip::NoSlip,
+            Plate::FreeSlip => WallSlip::FreeSlip,
+        };
+    }
+    if let Some(p) = a.cylinder_wall {
+        case.cylinder_wall = match p {
+            Plate::NoSlip => WallSlip::NoSlip,
+            Plate::FreeSlip => WallSlip::FreeSlip,
+        };
+    }
+    if let Some(s) = a.symmetry {
+        case.symmetry = match s {
+            Sym::Quarter => Symmetry::Quarter,
+            Sym::Full => Symmetry::Full,
+        };
+    }
+    if let Some(v) = a.plate_radius {
+        case.plate_radius_m = Some(v * 1e-3);
+    }
+    if let Some(v) = a.max_time {
+        case.stop.max_time_s = v;
+    }
+    Ok(case)
+}
+
+/// Entry point.
+pub fn run(a: FlowArgs) -> Result<()> {
+    match a.dim {
+        2 => flow::<2>(&a),
+        3 => flow::<3>(&a),
+        d => bail!("--dim must be 2 or 3, got {d}"),
+    }
+}
+
+fn flow<const D: usize>(a: &FlowArgs) -> Result<()> {
+    let opts = &a.sim;
+    opts.init_threads()?;
+    let cfg = load_config::<FlowTestConfig>(
+        opts.config.as_deref(),
+        SolverParams {
+            spacing: 0.002,
+            ..Default::default()
+        },
+    )?;
+    let mut solver = cfg.solver;
+    if let Some(l0) = opts.spacing {
+        solver.spacing = l0;
+    }
+    if let Some(mm) = a.particle_size {
+        solver.spacing = mm * 1e-3;
+    }
+    let case = configure(a, cfg.case)?;
+    let (mut sim, setup) = flow_test::build::<D>(&case, &solver)?;
+    let mut probe = FlowProbe::new(&setup, case.stop, case.rheology.critical_shear_rate_per_s);
+    let label = format!("flow {D}D");
+    let stats = drive(&mut sim, &mut probe, opts, &label)?;
+    if probe.reached_plate_edge {
+        bail!(
+            "the slurry reached the edge of the plate (radius {:.0} mm) at t = {:.3} s: \
+             rerun with a larger --plate-radius",
+            setup.plate_radius_m * 1e3,
+            sim.time_s
+        );
+    }
+    let res = probe.result().context("no samples recorded")?;
+    let mm = |m: f64| m * 1e3;
+    let rc = if D == 3 {
+        case.roussel_coussot_diameter_m(setup.sample_volume).map(mm)
+    } else {
+        case.heap_half_length_m(setup.sample_volume)
+            .map(|l| mm(2.0 * l))
+    };
+    let measured = a.case.as_ref().and_then(|c| {
+        paper()
+            .flow_measurements_for(c)
+            .find(|m| Some(m.age_min) == a.age)
+            .map(|m| m.spread_mm)
+    });
+    let mut v = json!({
+        "dim": D,
+        "spread_mm": mm(res.spread_m),
+        "spread_x_mm": mm(res.spread_x_m),
+        "spread_y_mm": if D == 3 { json!(mm(res.spread_y_m)) } else { json!(null) },
+        "spread_equivalent_mm": mm(res.spread_eq_m),
+        "stopped": res.stop_time_s.is_some(),
+        "stop_time_s": res.stop_time_s,
+        "center_height_mm": mm(res.center_height_m),
+        "max_front_shear_rate_per_s": res.max_front_shear_rate_per_s,
+        "flowing_fraction_end": res.flowing_fraction_end,
+        "end_time_s": sim.time_s,
+        "fluid_particles": setup.fluid_particles,
+        "wall_particles": setup.wall_particles,
+        "particle_size_mm": mm(setup.spacing_m),
+        "model_fraction": setup.model_fraction,
+        "sample_volume_m3": if D == 3 { json!(setup.sample_volume) } else { json!(null) },
+        "plate_radius_mm": mm(setup.plate_radius_m),
+        "lift_end_s": setup.lift_end_s,
+        "analytic_stop_spread_mm": rc,
+        "analytic_stop_reference": if D == 3 {
+            "Roussel & Coussot (2005) thin-layer stop solution"
+        } else {
+            "Liu & Mei (1989) plane heap, 2 L"
+        },
+        "measured_spread_mm": measured,
+        "case": a.case,
+        "age_min": a.age,
+        "yield_stress_pa": case.rheology.yield_stress_pa,
+        "plastic_viscosity_pa_s": case.rheology.plastic_viscosity_pa_s,
+        "critical_shear_rate_per_s": case.rheology.critical_shear_rate_per_s,
+        "law": case.law.name(),
+        "density_kg_m3": case.density_kg_m3,
+        "lift_speed_mm_s": mm(case.lift_speed_m_s),
+        "stop_rule": {
+            "speed_mm_s": mm(case.stop.speed_m_s),
+            "hold_s": case.stop.hold_s,
+        },
+    });
+    merge(&mut v, stats_json(&stats, sim.particles.len(), sim.step));
+    let out = opts.out_dir();
+    write_csv(
+        out,
+        "flow_series.csv",
+        &FlowProbe::CSV_HEADER,
+        &probe.csv_rows(),
+    )?;
+    write_summary(out, &v)?;
+    let stop = res
+        .stop_time_s
+        .map_or("not stopped".to_string(), |t| format!("{t:.3} s"));
+    println!(
+        "flow test {D}D: spread {:.1} mm (x {:.1}, y {:.1}, equivalent-area {:.1}), stop {stop}, \
+         centre height {:.1} mm; {} particles, {} steps, {:.1} s wall",
+        mm(res.spread_m),
+        mm(res.spread_x_m),
+        mm(res.spread_y_m),
+        mm(res.spread_eq_m),
+        mm(res.center_height_m),
+        sim.particles.len(),
+        sim.step,
+        stats.wall_time_s
+    );
+    if let Some(d) = rc {
+        println!("analytic stop spread (yield-stress limit): {d:.1} mm");
+    }
+    if let Some(m) = measured {
+        println!("measured (paper): {m:.0} mm");
+    }
+    Ok(())
+}

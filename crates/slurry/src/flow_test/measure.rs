@@ -1,0 +1,345 @@
+//! Measurements of the cylinder flow test.
+//!
+//! Every `sample_s` of simulated time the probe records: the spread along x and along y
+//! through the centre (the paper's method: the slurry's extent along two perpendicular
+//! lines, particles within l0 of the line, isolated droplets excluded, plus half a
+//! particle at each edge) and their mean; the equivalent-area diameter sqrt(4A/π) of the
+//! footprint (A = area of the l0 × l0 plate cells under slurry); the central height; the
+//! largest shear rate within 2 l0 of the front; and the fraction of slurry particles that
+//! flow (γ̇ ≥ γ̇c). The stop rule is [`StopRule`].
+
+use super::config::StopRuleConfig;
+use super::setup::FlowSetup;
+use mps_core::particles::Kind;
+use mps_core::runner::Probe;
+use mps_core::solver::Simulation;
+use mps_core::step_info::StepInfo;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+use std::collections::HashSet;
+
+/// One measurement sample (SI).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Time (s).
+    pub time_s: f64,
+    /// Spread along x (m).
+    pub spread_x_m: f64,
+    /// Spread along y (m; = x in 2-D).
+    pub spread_y_m: f64,
+    /// Equivalent-area diameter (m; in 2-D the footprint length).
+    pub spread_eq_m: f64,
+    /// Height of the slurry on the axis (m).
+    pub center_height_m: f64,
+    /// Largest shear rate within 2 l0 of the front (1/s).
+    pub front_shear_rate_per_s: f64,
+    /// Fraction of slurry particles with γ̇ ≥ γ̇c.
+    pub flowing_fraction: f64,
+    /// Largest slurry speed (m/s).
+    pub max_speed_m_s: f64,
+}
+
+impl Sample {
+    /// Mean of the two line spreads (m): the paper's "flow spread diameter".
+    pub fn spread_m(&self) -> f64 {
+        0.5 * (self.spread_x_m + self.spread_y_m)
+    }
+}
+
+/// The stop rule: stopped at the first sample time t_s ≥ lift end for which the
+/// equivalent-area radius at t_s + hold exceeds the one at t_s by less than speed × hold.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StopRule {
+    /// Rule parameters.
+    pub config: StopRuleConfig,
+    /// Earliest time the flow may count as stopped (s): the end of the lift.
+    pub not_before_s: f64,
+}
+
+/// Measures the flow test and decides when it is over.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FlowProbe {
+    /// Samples so far.
+    pub samples: Vec<Sample>,
+    /// Stop rule.
+    pub rule: StopRule,
+    /// Critical shear rate of the flowing/immobile split (1/s).
+    pub critical_shear_rate_per_s: f64,
+    /// Fraction of the full model simulated.
+    pub model_fraction: f64,
+    /// Plate radius (m): slurry closer than 2 l0 to its edge ends the run.
+    pub plate_radius_m: f64,
+    /// Stop time found (s).
+    pub stop_time_s: Option<f64>,
+    /// Set if the slurry reached the plate edge.
+    pub reached_plate_edge: bool,
+    next_sample_s: f64,
+}
+
+/// Result of a flow test (SI).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FlowResult {
+    /// Spread along x at the stop (or at the end) (m).
+    pub spread_x_m: f64,
+    /// Spread along y (m).
+    pub spread_y_m: f64,
+    /// Mean of the two (m).
+    pub spread_m: f64,
+    /// Equivalent-area diameter (m).
+    pub spread_eq_m: f64,
+    /// Stop time (s), None if the flow did not stop by the end.
+    pub stop_time_s: Option<f64>,
+    /// Central height at the end (m).
+    pub center_height_m: f64,
+    /// Largest front shear rate over the run (1/s).
+    pub max_front_shear_rate_per_s: f64,
+    /// Flowing fraction at the end.
+    pub flowing_fraction_end: f64,
+    /// Simulated time (s).
+    pub end_time_s: f64,
+}
+
+impl FlowProbe {
+    /// Probe for a built set-up.
+    pub fn new(setup: &FlowSetup, rule: StopRuleConfig, critical_shear_rate_per_s: f64) -> Self {
+        Self {
+            samples: Vec::new(),
+            rule: StopRule {
+                config: rule,
+                not_before_s: setup.lift_end_s,
+            },
+            critical_shear_rate_per_s,
+            model_fraction: setup.model_fraction,
+            plate_radius_m: setup.plate_radius_m,
+            stop_time_s: None,
+            reached_plate_edge: false,
+            next_sample_s: 0.0,
+        }
+    }
+
+    /// Measure the current state.
+    pub fn measure<const D: usize>(&self, sim: &Simulation<D>) -> Sample {
+        let p = &sim.particles;
+        let l0 = sim.consts.l0;
+        let n0 = sim.consts.n0;
+        let full = self.model_fraction == 1.0;
+        let mut ext = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
+        let mut cells: HashSet<(i64, i64)> = HashSet::new();
+        let (mut r_front, mut h_c, mut vmax) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut n_fluid, mut n_flow) = (0usize, 0usize);
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            n_fluid += 1;
+            if p.shear_rate[i] >= self.critical_shear_rate_per_s {
+                n_flow += 1;
+            }
+            vmax = vmax.max(mps_core::vecn::norm(&p.vel[i]));
+            if p.number_density[i] < 0.3 * n0 {
+                continue;
+            }
+            let x = &p.pos[i];
+            let (a, b) = if D == 3 { (x[0], x[1]) } else { (x[0], 0.0) };
+            let r = (a * a + b * b).sqrt();
+            r_front = r_front.max(r);
+            if r < 1.5 * l0 {
+                h_c = h_c.max(x[D - 1] + 0.5 * l0);
+            }
+            if b.abs() < l0 {
+                ext[0][0] = ext[0][0].min(a);
+                ext[0][1] = ext[0][1].max(a);
+            }
+            if D == 3 && a.abs() < l0 {
+                ext[1][0] = ext[1][0].min(b);
+                ext[1][1] = ext[1][1].max(b);
+            }
+            cells.insert(((a / l0).floor() as i64, (b / l0).floor() as i64));
+        }
+        let line = |e: [f64; 2]| {
+            if !e[1].is_finite() {
+                0.0
+            } else if full {
+                e[1] - e[0] + l0
+            } else {
+                2.0 * e[1] + l0
+            }
+        };
+        let sx = line(ext[0]);
+        let sy = if D == 3 { line(ext[1]) } else { sx };
+        let occupied = cells.len() as f64 / self.model_fraction;
+        let spread_eq = if D == 3 {
+            (4.0 * occupied * l0 * l0 / std::f64::consts::PI).sqrt()
+        } else {
+            occupied * l0
+        };
+        let mut g_front: f64 = 0.0;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                let x = &p.pos[i];
+                let r = if D == 3 {
+                    (x[0] * x[0] + x[1] * x[1]).sqrt()
+                } else {
+                    x[0].abs()
+                };
+                if r >= r_front - 2.0 * l0 {
+                    g_front = g_front.max(p.shear_rate[i]);
+                }
+            }
+        }
+        Sample {
+            time_s: sim.time_s,
+            spread_x_m: sx,
+            spread_y_m: sy,
+            spread_eq_m: spread_eq,
+            center_height_m: h_c,
+            front_shear_rate_per_s: g_front,
+            flowing_fraction: n_flow as f64 / n_fluid.max(1) as f64,
+            max_speed_m_s: vmax,
+        }
+    }
+
+    fn sample<const D: usize>(&mut self, sim: &Simulation<D>) {
+        if sim.time_s + 1e-12 < self.next_sample_s {
+            return;
+        }
+        let s = self.measure(sim);
+        let l0 = sim.consts.l0;
+        // Edge check on the front radius.
+        let p = &sim.particles;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                let x = &p.pos[i];
+                let r = if D == 3 {
+                    (x[0] * x[0] + x[1] * x[1]).sqrt()
+                } else {
+                    x[0].abs()
+                };
+                if r > self.plate_radius_m - 2.0 * l0 && x[D - 1] < 4.0 * l0 {
+                    self.reached_plate_edge = true;
+                }
+            }
+        }
+        self.samples.push(s);
+        while self.next_sample_s <= sim.time_s + 1e-12 {
+            self.next_sample_s += self.rule.config.sample_s;
+        }
+        self.detect_stop();
+    }
+
+    /// Apply the stop rule to the samples so far.
+    fn detect_stop(&mut self) {
+        if self.stop_time_s.is_some() {
+            return;
+        }
+        let Some(last) = self.samples.last() else {
+            return;
+        };
+        let hold = self.rule.config.hold_s;
+        let t0 = last.time_s - hold;
+        if t0 < self.rule.not_before_s {
+            return;
+        }
+        // The sample at (or just before) t0.
+        let k = self.samples.partition_point(|s| s.time_s <= t0 + 1e-12);
+        if k == 0 {
+            return;
+        }
+        let s0 = &self.samples[k - 1];
+        let advance = 0.5 * (last.spread_eq_m - s0.spread_eq_m);
+        if advance < self.rule.config.speed_m_s * (last.time_s - s0.time_s) {
+            self.stop_time_s = Some(s0.time_s);
+        }
+    }
+
+    /// The result from the samples (at the stop time if stopped, else at the end).
+    pub fn result(&self) -> Option<FlowResult> {
+        let last = self.samples.last()?;
+        let at = match self.stop_time_s {
+            Some(t) => {
+                let k = self.samples.partition_point(|s| s.time_s <= t + 1e-12);
+                &self.samples[k.max(1) - 1]
+            }
+            None => last,
+        };
+        Some(FlowResult {
+            spread_x_m: last.spread_x_m,
+            spread_y_m: last.spread_y_m,
+            spread_m: last.spread_m(),
+            spread_eq_m: last.spread_eq_m,
+            stop_time_s: self.stop_time_s,
+            center_height_m: last.center_height_m,
+            max_front_shear_rate_per_s: self
+                .samples
+                .iter()
+                .map(|s| s.front_shear_rate_per_s)
+                .fold(0.0, f64::max),
+            flowing_fraction_end: last.flowing_fraction,
+            end_time_s: last.time_s.max(at.time_s),
+        })
+    }
+
+    /// Sample rows for a CSV (header [`FlowProbe::CSV_HEADER`]), lengths in mm.
+    pub fn csv_rows(&self) -> Vec<Vec<f64>> {
+        self.samples
+            .iter()
+            .map(|s| {
+                vec![
+                    s.time_s,
+                    s.spread_x_m * 1e3,
+                    s.spread_y_m * 1e3,
+                    s.spread_m() * 1e3,
+                    s.spread_eq_m * 1e3,
+                    s.center_height_m * 1e3,
+                    s.front_shear_rate_per_s,
+                    s.flowing_fraction,
+                    s.max_speed_m_s,
+                ]
+            })
+            .collect()
+    }
+
+    /// Columns of [`FlowProbe::csv_rows`].
+    pub const CSV_HEADER: [&'static str; 9] = [
+        "time_s",
+        "spread_x_mm",
+        "spread_y_mm",
+        "spread_mm",
+        "spread_equivalent_mm",
+        "center_height_mm",
+        "front_shear_rate_per_s",
+        "flowing_fraction",
+        "max_speed_m_s",
+    ];
+}
+
+impl<const D: usize> Probe<D> for FlowProbe {
+    fn start(&mut self, sim: &Simulation<D>) {
+        self.sample(sim);
+    }
+    fn record(&mut self, sim: &Simulation<D>, _: &StepInfo) {
+        self.sample(sim);
+    }
+    fn finished(&self, sim: &Simulation<D>) -> bool {
+        self.reached_plate_edge
+            || sim.time_s >= self.rule.config.max_time_s
+            || self
+                .stop_time_s
+                .is_some_and(|t| sim.time_s >= t + self.rule.config.hold_s)
+    }
+    fn progress(&self, sim: &Simulation<D>) -> f64 {
+        (sim.time_s / self.rule.config.max_time_s).min(1.0)
+    }
+    fn save(&self) -> Value {
+        json!({
+            "probe": serde_json::to_value(self).unwrap_or(Value::Null),
+            "next_sample_s": self.next_sample_s,
+        })
+    }
+    fn load(&mut self, v: &Value) -> Result<(), String> {
+        let next = v["next_sample_s"].as_f64().ok_or("missing next_sample_s")?;
+        *self = serde_json::from_value(v["probe"].clone()).map_err(|e| e.to_string())?;
+        self.next_sample_s = next;
+        Ok(())
+    }
+}

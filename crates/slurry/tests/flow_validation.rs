@@ -1,0 +1,98 @@
+//! Flow-test validation at coarse resolution (the full tables are in docs/validation.md).
+
+use mps_core::params::SolverParams;
+use mps_core::runner::RunOptions;
+use slurry::flow_test::{run_flow, FlowOutcome, FlowTestConfig, Symmetry};
+use slurry::rheology::RheologyParams;
+
+fn run<const D: usize>(cfg: &FlowTestConfig, l0: f64) -> FlowOutcome {
+    let params = SolverParams {
+        spacing: l0,
+        ..Default::default()
+    };
+    run_flow::<D>(cfg, &params, &RunOptions::default(), &mut |_| {}).unwrap()
+}
+
+fn bingham(ty: f64, eta: f64) -> FlowTestConfig {
+    FlowTestConfig {
+        rheology: RheologyParams::bingham(ty, eta, 0.05),
+        ..Default::default()
+    }
+}
+
+/// 3-D cylinder, τy = 20 Pa, η = 1 Pa·s, 5 mm particles (quarter model): the final
+/// spread is within 8 % of the Roussel–Coussot thin-layer stop solution for the simulated
+/// sample volume (measured −3.9 %).
+#[test]
+fn cylinder_spread_matches_roussel_coussot() {
+    let cfg = bingham(20.0, 1.0);
+    let out = run::<3>(&cfg, 0.005);
+    let rc = cfg
+        .roussel_coussot_diameter_m(out.setup.sample_volume)
+        .unwrap();
+    let err = (out.result.spread_m - rc) / rc;
+    eprintln!(
+        "spread {:.1} mm, Roussel-Coussot {:.1} mm, error {:.2} %, stop {:?} s",
+        out.result.spread_m * 1e3,
+        rc * 1e3,
+        100.0 * err,
+        out.result.stop_time_s
+    );
+    assert!(err.abs() < 0.08, "error {:.2} %", 100.0 * err);
+    assert!(out.result.stop_time_s.is_some());
+    // x and y spreads agree (the quarter model is symmetric by construction).
+    assert!((out.result.spread_x_m - out.result.spread_y_m).abs() < 0.01 * rc);
+}
+
+/// Plane heap (2-D), τy = 10 Pa, η = 1 Pa·s, 2 mm: half-length within 10 % of Liu & Mei
+/// τy = 9 ρ g A² / (32 L³) in the thin regime (h0/L ≈ 0.09; measured −4.6 %).
+#[test]
+fn plane_heap_matches_liu_mei() {
+    let cfg = bingham(10.0, 1.0);
+    let out = run::<2>(&cfg, 0.002);
+    let l = cfg.heap_half_length_m(out.setup.sample_volume).unwrap();
+    let err = (0.5 * out.result.spread_m - l) / l;
+    eprintln!(
+        "half-length {:.1} mm, Liu-Mei {:.1} mm, error {:.2} %",
+        0.5 * out.result.spread_m * 1e3,
+        l * 1e3,
+        100.0 * err
+    );
+    assert!(err.abs() < 0.10, "error {:.2} %", 100.0 * err);
+}
+
+/// τy = 0: the fluid keeps spreading, the stop rule must not fire.
+#[test]
+fn newtonian_limit_does_not_stop() {
+    let mut cfg = bingham(0.0, 0.5);
+    cfg.stop.max_time_s = 0.8;
+    let out = run::<2>(&cfg, 0.002);
+    assert_eq!(out.result.stop_time_s, None);
+    let s = &out.probe.samples;
+    let last = s.last().unwrap();
+    let before = s
+        .iter()
+        .rev()
+        .find(|x| x.time_s <= last.time_s - 0.2)
+        .unwrap();
+    let speed = 0.5 * (last.spread_eq_m - before.spread_eq_m) / (last.time_s - before.time_s);
+    eprintln!("Newtonian front speed over the last 0.2 s: {speed:.4} m/s");
+    assert!(speed > cfg.stop.speed_m_s, "front speed {speed}");
+}
+
+/// The symmetric (half) 2-D model gives the spread of the full one within 2 %.
+#[test]
+fn symmetric_model_matches_full_model() {
+    let mut cfg = bingham(20.0, 1.0);
+    let half = run::<2>(&cfg, 0.002);
+    cfg.symmetry = Symmetry::Full;
+    let full = run::<2>(&cfg, 0.002);
+    let d = (half.result.spread_m - full.result.spread_m) / full.result.spread_m;
+    eprintln!(
+        "half {:.1} mm, full {:.1} mm ({:.2} %)",
+        half.result.spread_m * 1e3,
+        full.result.spread_m * 1e3,
+        100.0 * d
+    );
+    assert!(d.abs() < 0.02, "{:.2} %", 100.0 * d);
+}

@@ -8,7 +8,7 @@
 //! the monitors and the probe, and continues bit-identically.
 
 use crate::error::SimError;
-use crate::io::{write_vtu, Checkpoint, CsvTable, PvdIndex};
+use crate::io::{write_vtu_with, Checkpoint, CsvTable, ExtraField, PvdIndex};
 use crate::solver::Simulation;
 use crate::step_info::{StepInfo, StepTimings};
 use serde_json::{json, Value};
@@ -29,6 +29,10 @@ pub trait Probe<const D: usize> {
     fn save(&self) -> Value;
     /// Restore from [`Probe::save`]'s value.
     fn load(&mut self, v: &Value) -> Result<(), String>;
+    /// Extra per-particle scalar arrays for VTU frames (default none).
+    fn frame_fields(&self, _sim: &Simulation<D>) -> Vec<ExtraField> {
+        Vec::new()
+    }
 }
 
 /// Output options.
@@ -132,26 +136,30 @@ pub fn run<const D: usize>(
     let mut stats = RunStats::default();
     let (mut ppe_it, mut visc_it) = (0u64, 0u64);
     let write_frame = |sim: &Simulation<D>,
+                       probe: &dyn Probe<D>,
                        pvd: &mut Option<PvdIndex>,
                        frame_no: &mut u64|
      -> Result<(), SimError> {
         if let (Some(d), Some(idx)) = (&dir, pvd.as_mut()) {
             let name = format!("frame_{:05}.vtu", *frame_no);
             let path = d.join("frames").join(&name);
-            write_vtu(&path, &sim.particles, sim.time_s).map_err(|e| io_err(&path, e))?;
+            let extra = probe.frame_fields(sim);
+            write_vtu_with(&path, &sim.particles, sim.time_s, &extra)
+                .map_err(|e| io_err(&path, e))?;
             idx.add(sim.time_s, &name).map_err(|e| io_err(&path, e))?;
             *frame_no += 1;
         }
         Ok(())
     };
     let maybe_frame = |sim: &Simulation<D>,
+                       probe: &dyn Probe<D>,
                        pvd: &mut Option<PvdIndex>,
                        frame_no: &mut u64,
                        next_frame: &mut f64|
      -> Result<(), SimError> {
         if let Some(iv) = opts.frame_interval_s {
             if sim.time_s + 1e-12 >= *next_frame {
-                write_frame(sim, pvd, frame_no)?;
+                write_frame(sim, probe, pvd, frame_no)?;
                 while *next_frame <= sim.time_s + 1e-12 {
                     *next_frame += iv;
                 }
@@ -160,7 +168,7 @@ pub fn run<const D: usize>(
         Ok(())
     };
     if !opts.resume {
-        maybe_frame(sim, &mut pvd, &mut frame_no, &mut next_frame)?;
+        maybe_frame(sim, probe, &mut pvd, &mut frame_no, &mut next_frame)?;
     }
     while !probe.finished(sim) {
         if let Some(m) = opts.max_steps {
@@ -185,7 +193,7 @@ pub fn run<const D: usize>(
         visc_it += info.viscous_iterations as u64;
         monitors.push(info.csv_row());
         probe.record(sim, &info);
-        maybe_frame(sim, &mut pvd, &mut frame_no, &mut next_frame)?;
+        maybe_frame(sim, probe, &mut pvd, &mut frame_no, &mut next_frame)?;
         if let (Some(every), Some(path)) = (opts.checkpoint_interval, &ckpt_path) {
             if every > 0 && sim.step.is_multiple_of(every) {
                 let meta = json!({

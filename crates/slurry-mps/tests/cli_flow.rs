@@ -65,6 +65,10 @@ fn flow_case_writes_summary_series_and_frames() {
     assert!(csv.starts_with("time_s,spread_x_mm,spread_y_mm,spread_mm"));
     assert!(csv.lines().count() > 10);
     assert!(d.join("frames/particles.pvd").exists());
+    // Frames carry the flowing/immobile flag (the paper's Figure 10 colouring).
+    let frame = std::fs::read(d.join("frames/frame_00001.vtu")).unwrap();
+    let head = String::from_utf8_lossy(&frame[..4000.min(frame.len())]);
+    assert!(head.contains("Name=\"flowing\""), "no flowing field");
     assert!(d.join("monitor.csv").exists());
     let _ = std::fs::remove_dir_all(&d);
 }

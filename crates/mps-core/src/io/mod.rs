@@ -20,7 +20,7 @@ pub use atomic::{write_atomic, write_atomic_with};
 pub use checkpoint::{Checkpoint, CheckpointError};
 pub use csv::CsvTable;
 pub use pvd::{PvdEntry, PvdIndex};
-pub use vtu::{read_vtu_points, write_vtu};
+pub use vtu::{read_vtu_points, write_vtu, write_vtu_with, ExtraField};
 
 use crate::particles::Particles;
 

@@ -62,6 +62,8 @@ enum Src {
     Connectivity,
     Offsets,
     Types,
+    /// Caller-supplied scalar array number k.
+    Extra(usize),
 }
 
 /// XML section holding an array.
@@ -120,6 +122,41 @@ const ARRAYS: [(Section, &str, Ty, u64, Src); 15] = [
 /// Fails with `InvalidInput` if `D` is not 1, 2 or 3 or the particle arrays have
 /// inconsistent lengths.
 pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>, time_s: f64) -> io::Result<()> {
+    write_vtu_with(path, p, time_s, &[])
+}
+
+/// A caller-supplied per-particle scalar array for [`write_vtu_with`]: name and one
+/// value per particle slot.
+pub type ExtraField = (String, Vec<f64>);
+
+/// The array table with `extra` Float64 point arrays appended to the point data.
+fn arrays(extra: &[ExtraField]) -> Vec<(Section, String, Ty, u64, Src)> {
+    let mut v: Vec<(Section, String, Ty, u64, Src)> = Vec::new();
+    for &(sec, name, ty, comps, src) in &ARRAYS {
+        if sec == Section::Points {
+            for (k, (n, _)) in extra.iter().enumerate() {
+                v.push((Section::PointData, n.clone(), Ty::F64, 1, Src::Extra(k)));
+            }
+        }
+        v.push((sec, name.to_string(), ty, comps, src));
+    }
+    v
+}
+
+/// [`write_vtu`] plus extra Float64 point arrays (e.g. a flowing/immobile flag), each
+/// with one value per particle slot.
+pub fn write_vtu_with<const D: usize>(
+    path: &Path,
+    p: &Particles<D>,
+    time_s: f64,
+    extra: &[ExtraField],
+) -> io::Result<()> {
+    if let Some((n, _)) = extra.iter().find(|(_, v)| v.len() != p.len()) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("extra VTU field '{n}' does not have one value per particle"),
+        ));
+    }
     if !(1..=3).contains(&D) {
         return Err(io::Error::new(
             io::ErrorKind::InvalidInput,
@@ -130,25 +167,26 @@ pub fn write_vtu<const D: usize>(path: &Path, p: &Particles<D>, time_s: f64) -> 
         return Err(e);
     }
     let n = p.len();
-    let header = xml_header(n as u64);
+    let table = arrays(extra);
+    let header = xml_header(n as u64, &table);
     let order = p.slots_by_id();
     write_atomic_with(path, |w| {
         w.write_all(header.as_bytes())?;
-        for &(_, _, ty, comps, src) in &ARRAYS {
+        for &(_, _, ty, comps, src) in &table {
             let tuples = if matches!(src, Src::Time) {
                 1
             } else {
                 n as u64
             };
             w.write_all(&(tuples * comps * ty.size()).to_le_bytes())?;
-            write_block(w, src, p, &order, time_s)?;
+            write_block(w, src, p, &order, time_s, extra)?;
         }
         w.write_all(b"\n  </AppendedData>\n</VTKFile>\n")
     })
 }
 
 /// The XML part of the file, up to and including the `_` that starts the raw data.
-fn xml_header(n: u64) -> String {
+fn xml_header(n: u64, table: &[(Section, String, Ty, u64, Src)]) -> String {
     let mut s = String::new();
     let mut offset = 0u64;
     let mut open = None;
@@ -157,7 +195,8 @@ fn xml_header(n: u64) -> String {
         "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" \
          header_type=\"UInt64\">\n  <UnstructuredGrid>\n",
     );
-    for &(section, name, ty, comps, src) in &ARRAYS {
+    for (section, name, ty, comps, src) in table {
+        let (section, ty, comps, src) = (*section, *ty, *comps, *src);
         if open != Some(section) {
             close_section(&mut s, open);
             match section {
@@ -213,6 +252,7 @@ fn write_block<const D: usize>(
     p: &Particles<D>,
     order: &[usize],
     time_s: f64,
+    extra: &[ExtraField],
 ) -> io::Result<()> {
     let f64s = |w: &mut BufWriter<File>, v: &[f64]| -> io::Result<()> {
         for &i in order {
@@ -245,6 +285,7 @@ fn write_block<const D: usize>(
         Src::Viscosity => f64s(w, &p.viscosity),
         Src::ShearRate => f64s(w, &p.shear_rate),
         Src::Density => f64s(w, &p.density),
+        Src::Extra(k) => f64s(w, &extra[k].1),
         Src::Kind => u8s(w, &|i| p.kind[i].code()),
         Src::Phase => u8s(w, &|i| p.phase[i]),
         Src::FreeSurface => u8s(w, &|i| u8::from(p.free_surface[i])),
@@ -488,12 +529,16 @@ mod tests {
     #[test]
     fn header_offsets_follow_block_sizes() {
         let n = 10u64;
-        let h = xml_header(n);
+        let extra = vec![("flag".to_string(), vec![0.0; n as usize])];
+        let table = arrays(&extra);
+        let h = xml_header(n, &table);
         let tags = find_tags(&h, "DataArray");
-        assert_eq!(tags.len(), ARRAYS.len());
+        assert_eq!(tags.len(), ARRAYS.len() + 1);
+        assert!(tags.iter().any(|t| t.get("Name") == Some("flag")));
         let mut expect = 0u64;
-        for (t, &(_, name, ty, comps, src)) in tags.iter().zip(&ARRAYS) {
-            assert_eq!(t.get("Name"), Some(name));
+        for (t, (_, name, ty, comps, src)) in tags.iter().zip(&table) {
+            let (ty, comps, src) = (*ty, *comps, *src);
+            assert_eq!(t.get("Name"), Some(name.as_str()));
             assert_eq!(t.get("offset").unwrap().parse::<u64>().unwrap(), expect);
             let tuples = if matches!(src, Src::Time) { 1 } else { n };
             expect += 8 + tuples * comps * ty.size();

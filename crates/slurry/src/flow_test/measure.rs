@@ -336,6 +336,19 @@ impl<const D: usize> Probe<D> for FlowProbe {
             "next_sample_s": self.next_sample_s,
         })
     }
+    /// `flowing`: 1 for slurry with γ̇ ≥ γ̇c, 0 for immobile slurry, −1 for walls (the
+    /// paper's Figure 10 colouring).
+    fn frame_fields(&self, sim: &Simulation<D>) -> Vec<mps_core::io::ExtraField> {
+        let p = &sim.particles;
+        let flag = (0..p.len())
+            .map(|i| match p.kind[i] {
+                Kind::Fluid if p.shear_rate[i] >= self.critical_shear_rate_per_s => 1.0,
+                Kind::Fluid => 0.0,
+                _ => -1.0,
+            })
+            .collect();
+        vec![("flowing".to_string(), flag)]
+    }
     fn load(&mut self, v: &Value) -> Result<(), String> {
         let next = v["next_sample_s"].as_f64().ok_or("missing next_sample_s")?;
         *self = serde_json::from_value(v["probe"].clone()).map_err(|e| e.to_string())?;

@@ -80,6 +80,16 @@ pub fn correction_matrices<const D: usize>(
     st: &Stencil<D>,
     include: impl Fn(usize) -> bool + Sync,
 ) -> Vec<Matrix<D>> {
+    correction_matrices_for(st, include, |_| true)
+}
+
+/// [`correction_matrices`] evaluated only for particles with `active(i)` (the others get
+/// the fallback D·I, never used): walls need no correction matrix.
+pub fn correction_matrices_for<const D: usize>(
+    st: &Stencil<D>,
+    include: impl Fn(usize) -> bool + Sync,
+    active: impl Fn(usize) -> bool + Sync,
+) -> Vec<Matrix<D>> {
     let re = st.consts.re_nd;
     let n0 = st.consts.n0;
     let fallback = {
@@ -93,6 +103,9 @@ pub fn correction_matrices<const D: usize>(
         .into_par_iter()
         .with_min_len(MIN_LEN)
         .map(|i| {
+            if !active(i) {
+                return fallback;
+            }
             let mut m = [[0.0; D]; D];
             let mut count = 0;
             st.pairs(i, re, |j, x, r| {

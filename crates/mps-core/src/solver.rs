@@ -268,7 +268,7 @@ impl<const D: usize> Simulation<D> {
             } else {
                 Vec::new()
             };
-            let corr_g = operators::correction_matrices(&st, include);
+            let corr_g = operators::correction_matrices_for(&st, include, is_fluid);
             let u = |i: usize, j: usize| {
                 if i == j || p.kind[j] == Kind::Fluid || !mirror {
                     return p.vel[j];
@@ -387,7 +387,7 @@ impl<const D: usize> Simulation<D> {
             }
         };
         let corr = match self.params.gradient.kind {
-            GradientKind::Corrected => Some(operators::correction_matrices(&st, not_dummy)),
+            GradientKind::Corrected => Some(operators::correction_matrices_for(&st, not_dummy, is_fluid)),
             GradientKind::Standard => None,
         };
         let grad = operators::gradient(&st, pr, corr.as_deref(), not_dummy, reference, is_fluid);

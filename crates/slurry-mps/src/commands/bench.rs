@@ -14,7 +14,10 @@ pub struct BenchArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
-    /// Run only this case: dambreak2d-peer, dambreak2d-peer-tight, dambreak3d.
+    /// Run only this case: dambreak2d-peer, dambreak2d-peer-tight, dambreak3d (the default
+    /// set), or the paper-resolution flow tests flow3d-quarter / flow3d-full (2 mm
+    /// particles, τy = 15 Pa, η = 1 Pa·s, run to the stop; about 5 / 20+ minutes, so
+    /// only when named).
     #[arg(long, value_name = "NAME")]
     case: Option<String>,
     /// Steps per case (default: 400 for the peer case, 100 for 3-D).
@@ -118,6 +121,52 @@ pub fn case_3d() -> Result<Simulation<3>> {
     Ok(cfg.build::<3>(&p)?)
 }
 
+/// The paper-resolution flow test to its stop (2 mm particles).
+fn flow_case(name: &str, full: bool, quiet: bool) -> Result<Value> {
+    use slurry::flow_test::{run_flow, FlowTestConfig, Symmetry};
+    let cfg = FlowTestConfig {
+        rheology: slurry::rheology::RheologyParams::bingham(15.0, 1.0, 0.05),
+        symmetry: if full { Symmetry::Full } else { Symmetry::Quarter },
+        ..Default::default()
+    };
+    let params = SolverParams {
+        spacing: 0.002,
+        ..Default::default()
+    };
+    let pb = crate::common::progress(quiet, name);
+    let out = run_flow::<3>(
+        &cfg,
+        &params,
+        &Default::default(),
+        &mut |f| pb.set_position((f * 1000.0) as u64),
+    )?;
+    pb.finish_and_clear();
+    let stats = &out.stats;
+    let n = out.setup.fluid_particles + out.setup.wall_particles;
+    let t = &stats.timings;
+    let total = t.total().max(1e-12);
+    Ok(json!({
+        "case": name,
+        "particles": n,
+        "fluid_particles": out.setup.fluid_particles,
+        "steps": stats.steps,
+        "wall_time_s": stats.wall_time_s,
+        "particle_steps_per_s": n as f64 * stats.steps as f64 / stats.wall_time_s,
+        "ppe_iterations_mean": stats.ppe_iterations_mean,
+        "viscous_iterations_mean": stats.viscous_iterations_mean,
+        "spread_mm": out.result.spread_m * 1e3,
+        "stop_time_s": out.result.stop_time_s,
+        "threads": rayon::current_num_threads(),
+        "time_split_percent": {
+            "neighbour": 100.0 * t.neighbour_s / total,
+            "assembly": 100.0 * t.assembly_s / total,
+            "ppe": 100.0 * t.ppe_s / total,
+            "viscous": 100.0 * t.viscous_s / total,
+            "rest": 100.0 * t.rest_s / total,
+        },
+    }))
+}
+
 /// Entry point.
 pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(n) = a.threads {
@@ -126,11 +175,16 @@ pub fn run(a: BenchArgs) -> Result<()> {
             .build_global()?;
     }
     let names = ["dambreak2d-peer", "dambreak2d-peer-tight", "dambreak3d"];
+    let named_only = ["flow3d-quarter", "flow3d-full"];
     let selected: Vec<&str> = match &a.case {
-        Some(c) if names.contains(&c.as_str()) => {
-            vec![names[names.iter().position(|n| n == c).unwrap()]]
+        Some(c) if names.contains(&c.as_str()) || named_only.contains(&c.as_str()) => {
+            vec![c.as_str()]
         }
-        Some(c) => bail!("unknown bench case `{c}`; known: {}", names.join(", ")),
+        Some(c) => bail!(
+            "unknown bench case `{c}`; known: {}, {}",
+            names.join(", "),
+            named_only.join(", ")
+        ),
         None => names.to_vec(),
     };
     let mut out = serde_json::Map::new();
@@ -145,6 +199,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
             "dambreak2d-peer-tight" => {
                 measure(name, peer_case(1e-10)?, a.steps.unwrap_or(400), a.quiet)?
             }
+            "flow3d-quarter" => flow_case(name, false, a.quiet)?,
+            "flow3d-full" => flow_case(name, true, a.quiet)?,
             _ => measure(name, case_3d()?, a.steps.unwrap_or(100), a.quiet)?,
         };
         if !a.json {

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Regenerates the runs of docs/validation.md §7 (flow test) into OUT (default out/flow-tables).
+# Each run writes OUT/<name>/summary.json. Roughly 1 hour on 2 cores (the 2 mm runs dominate).
+set -euo pipefail
+BIN=${BIN:-target/release/slurry-mps}
+OUT=${1:-out/flow-tables}
+mkdir -p "$OUT"
+run() { name=$1; shift; echo "== $name"; "$BIN" flow "$@" --quiet --out "$OUT/$name"; }
+for l0 in 4 3 2; do for ty in 5 10 15; do
+  run "rc_${ty}_${l0}" --yield-stress "$ty" --plastic-viscosity 1 --particle-size "$l0"
+done; done
+run rc_20_5 --yield-stress 20 --plastic-viscosity 1 --particle-size 5
+run rc_20_3 --yield-stress 20 --plastic-viscosity 1 --particle-size 3
+for gc in 0.01 0.5; do
+  run "gc_$gc" --yield-stress 10 --plastic-viscosity 1 --critical-shear-rate "$gc" --particle-size 4
+done
+run full_20_5 --yield-stress 20 --plastic-viscosity 1 --particle-size 5 --symmetry full
+# Paper comparison (Table 8 parameters), 3 mm.
+for c in Case-1 Case-2; do for a in 0 30 60; do
+  run "t8_${c}_${a}" --case "$c" --age "$a" --particle-size 3
+done; done

@@ -28,6 +28,9 @@ enum Command {
     Bench(commands::bench::BenchArgs),
     /// Mix design of a slurry: volumes, density, w/c, volume fractions.
     Mix(commands::mix::MixArgs),
+    /// JSCE F 522 bleeding test as a multi-component MPS model (water, cement and
+    /// bentonite particles, time-scaled settling): bleeding rate, kinetics, profile.
+    Bleed(commands::bleed::BleedArgs),
     /// Fast 1-D (Kynch) model of the JSCE F 522 bleeding test: bleeding rate, its
     /// kinetics and the cement profile after 24 h.
     #[command(name = "bleed-1d")]
@@ -40,6 +43,23 @@ enum Command {
     /// Inverse analysis of the flow test: yield stress and plastic viscosity per case and
     /// age from measured spread and stoppage time, by repeated 3-D MPS runs.
     Invert(commands::invert::InvertArgs),
+    /// The paper's whole study on its built-in data: mix, forward flow runs, inverse
+    /// analysis, ageing fits, bleeding, working time; writes report.md, report.html,
+    /// figures and summary.json.
+    Reproduce(commands::reproduce::ReproduceArgs),
+    /// Seeded Monte Carlo of Case-1 vs Case-2 through the fast models (1-D bleeding,
+    /// analytic flow spread, working time): percentiles, histograms, P(Case-2 better).
+    Montecarlo(commands::montecarlo::MonteCarloArgs),
+    /// One-at-a-time sensitivity of spread, stoppage time and bleeding to τy, η, γ̇c and
+    /// the settling diameter, beside the paper's ranges; tornado plot.
+    Sensitivity(commands::sensitivity::SensitivityArgs),
+    /// Working time and 24 h bleeding of the paper's cases against temperature
+    /// (Arrhenius equivalent age).
+    Temperature(commands::assess::TemperatureArgs),
+    /// Screen a new mix: proportions and measured spreads (and optionally bleeding) in
+    /// one TOML → rheology, working time at a temperature, bleeding with uncertainty,
+    /// pass/fail, report.
+    Assess(commands::assess::AssessArgs),
 }
 
 /// Fix glibc's mmap threshold at 256 KiB. By default glibc raises the threshold after
@@ -67,10 +87,16 @@ fn main() {
         Command::Validate(a) => commands::validate::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Mix(a) => commands::mix::run(a),
+        Command::Bleed(a) => commands::bleed::run(a),
         Command::Bleed1d(a) => commands::bleed1d::run(a),
         Command::Fit(a) => commands::fit::run(a),
         Command::Flow(a) => commands::flow::run(a),
         Command::Invert(a) => commands::invert::run(a),
+        Command::Reproduce(a) => commands::reproduce::run(a),
+        Command::Montecarlo(a) => commands::montecarlo::run(a),
+        Command::Sensitivity(a) => commands::sensitivity::run(a),
+        Command::Temperature(a) => commands::assess::run_temperature(a),
+        Command::Assess(a) => commands::assess::run_assess(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -16,21 +16,24 @@
 //!    are taken on ln s against ln τy (the thin-layer law is a straight line there with
 //!    slope −1/5, used until two points give a secant); as soon as two runs bracket the
 //!    target, the step is the secant of the bracket (regula falsi, Illinois variant),
-//!    bisection if the secant leaves it. A pair of runs in which a larger τy gives a
-//!    larger spread (beyond half the tolerance) stops the inversion with
+//!    bisection if the secant leaves it; the search also stops when the bracket is
+//!    narrower than [`InverseOptions::tau_resolution_rel`] (the spread of a coarse model
+//!    moves in particle-sized steps). A pair of runs in which a larger τy gives a
+//!    larger spread (beyond [`InverseOptions::monotone_slack_rel`]) stops the inversion with
 //!    [`InverseError::NotMonotone`]; a target that stays outside the spreads at the
 //!    τy bounds gives [`InverseError::NoBracket`].
-//! 3. **η on the stoppage time** at the converged τy: a step ×4 (or ÷4) in the direction
-//!    that moves the stop time toward the target, expanding until the target is
-//!    bracketed, then regula falsi on ln η. If η changes the stop time by less than half
+//! 3. **η on the stoppage time along the spread-matching curve**: for every trial η,
+//!    τy is re-solved as in 2 (warm-started by ln–ln extrapolation of the earlier
+//!    (η, τy) pairs), because the spread depends on η as well (at 6–7 mm particles
+//!    η = 0.3 → 1.2 Pa·s shrinks the spread by 10 %). The steps: ×4 (or ÷4) in the
+//!    direction that moves the stop time toward the target, expanding until the target
+//!    is bracketed, then regula falsi on ln η. If η changes the stop time by less than half
 //!    the tolerance in both directions, the outcome is [`EtaStatus::Insensitive`] with the
 //!    observed range, and η stays at its initial value: the stop time does *not*
 //!    determine η then, and nothing pretends it does. A target outside the reachable
 //!    range gives [`EtaStatus::OutOfRange`] (closest end reported).
-//! 4. If η moved, τy is re-solved at the new η (spread depends weakly on η), and η once
-//!    more; at most [`InverseOptions::max_sweeps`] such sweeps.
-//! 5. An optional **fine pass** repeats 2–4 on a second model (finer particles) starting
-//!    from the coarse result and its local slopes.
+//! 4. An optional **fine pass** repeats 2–3 on a second model (finer particles) starting
+//!    from the coarse result and its local slope.
 //!
 //! The **uncertainty** implied by the measurement scatter is the linearised response
 //! from the final local slopes: τy at spread ± [`InverseOptions::spread_scatter_m`] and
@@ -329,8 +332,19 @@ pub struct InverseOptions {
     pub eta_bounds_pa_s: (f64, f64),
     /// Most forward runs per 1-D search (default 10).
     pub max_runs_per_search: usize,
-    /// Most τy/η sweeps per pass (default 3).
-    pub max_sweeps: usize,
+    /// Relative width of a τy bracket below which the search stops and keeps the best
+    /// run (default 0.02, below the τy uncertainty from a 5 mm spread scatter). At coarse particles the two-line spread moves in steps of
+    /// about one particle (4 % of 180 mm at 7 mm), so the spread tolerance may be
+    /// unreachable; the result then says `spread_converged: false`.
+    pub tau_resolution_rel: f64,
+    /// A larger τy may give a spread larger by up to this fraction before the model
+    /// counts as non-monotone (default 0.03; at least 1.5 particle sizes of the model
+    /// relative to the target: the two-line spread of a particle model jumps by about one
+    /// particle).
+    pub monotone_slack_rel: f64,
+    /// Most viscosities tried by the η search per pass (default 5; each costs a τy
+    /// search, usually 1–3 runs).
+    pub max_eta_points: usize,
     /// Measurement scatter of the spread for the uncertainty (m, default 0.005: half
     /// the 10 mm ring spacing of the plate).
     pub spread_scatter_m: f64,
@@ -348,7 +362,9 @@ impl Default for InverseOptions {
             tau_bounds_pa: (0.05, 5000.0),
             eta_bounds_pa_s: (0.01, 10.0),
             max_runs_per_search: 10,
-            max_sweeps: 3,
+            max_eta_points: 5,
+            tau_resolution_rel: 0.02,
+            monotone_slack_rel: 0.03,
             spread_scatter_m: 0.005,
             stop_scatter_s: 0.05,
         }
@@ -376,6 +392,13 @@ impl InverseOptions {
         pos("initial viscosity (Pa·s)", self.eta_initial_pa_s)?;
         pos("spread scatter (m)", self.spread_scatter_m)?;
         pos("stop-time scatter (s)", self.stop_scatter_s)?;
+        pos("τy resolution", self.tau_resolution_rel)?;
+        if !(self.monotone_slack_rel >= 0.0 && self.monotone_slack_rel < 0.5) {
+            return Err(format!(
+                "monotone slack = {}: must be in [0, 0.5)",
+                self.monotone_slack_rel
+            ));
+        }
         for (name, (lo, hi)) in [
             ("yield-stress bounds (Pa)", self.tau_bounds_pa),
             ("viscosity bounds (Pa·s)", self.eta_bounds_pa_s),
@@ -393,8 +416,8 @@ impl InverseOptions {
                 self.eta_initial_pa_s, self.eta_bounds_pa_s
             ));
         }
-        if self.max_runs_per_search < 2 || self.max_sweeps < 1 {
-            return Err("max_runs_per_search must be >= 2 and max_sweeps >= 1".into());
+        if self.max_runs_per_search < 2 || self.max_eta_points < 1 {
+            return Err("max_runs_per_search must be >= 2 and max_eta_points >= 1".into());
         }
         Ok(())
     }
@@ -409,7 +432,7 @@ pub enum InverseError {
     /// A forward run failed.
     #[error("{0}")]
     Forward(String),
-    /// The spread did not decrease with τy.
+    /// The spread did not decrease with τy (beyond [`InverseOptions::monotone_slack_rel`]).
     #[error("{case} at {age_min} min: the simulated spread is not monotone decreasing in the yield stress: τy = {tau_lo_pa:.4} Pa gives {spread_lo_mm:.1} mm but the larger τy = {tau_hi_pa:.4} Pa gives {spread_hi_mm:.1} mm (η = {eta_pa_s} Pa·s); cannot bracket the measured {target_mm:.1} mm")]
     NotMonotone {
         /// Case.
@@ -452,7 +475,8 @@ pub struct RunRecord {
     pub pass: usize,
     /// Particle size of the model (m).
     pub particle_size_m: f64,
-    /// What the run was for (`tau-start`, `tau-search`, `eta-search`).
+    /// What the run was for: `tau-search` (τy at the initial η) or `eta-search` (a τy
+    /// search at a trial η).
     pub purpose: String,
     /// Yield stress (Pa).
     pub tau_y_pa: f64,
@@ -600,18 +624,17 @@ fn solve_tau(
     eta: f64,
     tau0: f64,
     slope0: f64,
-    start: Option<(f64, Forward)>,
+    label: &str,
 ) -> Result<TauSolve, InverseError> {
     let ls_t = t.spread_m.ln();
+    let slack = o
+        .monotone_slack_rel
+        .max(1.5 * ev.model.particle_size_m() / t.spread_m);
     let (lo_b, hi_b) = o.tau_bounds_pa;
     let mut pts: Vec<(f64, Forward)> = Vec::new();
     let mut tau = round_param(tau0.clamp(lo_b, hi_b));
-    if let Some((tau_s, f)) = start {
-        pts.push((tau_s, f));
-    } else {
-        let f = ev.eval(tau, eta, "tau-start")?;
-        pts.push((round_param(tau), f));
-    }
+    let f = ev.eval(tau, eta, label)?;
+    pts.push((tau, f));
     let mut last_side_sign = 0i32;
     let mut same_side_count = 0;
     for _ in 0..o.max_runs_per_search {
@@ -620,7 +643,7 @@ fn solve_tau(
         sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
         for w in sorted.windows(2) {
             let (a, b) = (w[0], w[1]);
-            if b.0 > a.0 && b.1.spread_m > a.1.spread_m * (1.0 + 0.5 * o.spread_tol_rel) {
+            if b.0 > a.0 && b.1.spread_m > a.1.spread_m * (1.0 + slack) {
                 return Err(InverseError::NotMonotone {
                     case: t.case.clone(),
                     age_min: t.age_min,
@@ -652,6 +675,11 @@ fn solve_tau(
             .filter(|p| p.1.spread_m < t.spread_m)
             .min_by(|a, b| a.0.total_cmp(&b.0));
         let next = match (above, below) {
+            (Some(a), Some(b)) if a.0 < b.0 && (b.0 / a.0).ln() < o.tau_resolution_rel => {
+                // The bracket is narrower than the resolution: the spread jumps across
+                // the target (particle-scale steps). Keep the best run.
+                break;
+            }
             (Some(a), Some(b)) if a.0 < b.0 => {
                 let (x0, y0) = (a.0.ln(), a.1.spread_m.ln() - ls_t);
                 let (x1, y1) = (b.0.ln(), b.1.spread_m.ln() - ls_t);
@@ -672,7 +700,7 @@ fn solve_tau(
                     }
                 }
                 let mut x = x0 - w0 * (x1 - x0) / (w1 - w0);
-                if !(x > x0 && x < x1) || !x.is_finite() {
+                if !(x > x0 && x < x1 && x.is_finite()) {
                     x = 0.5 * (x0 + x1);
                 }
                 x.exp()
@@ -680,7 +708,13 @@ fn solve_tau(
             _ => {
                 // No bracket yet: Newton step on ln s vs ln τ with the secant slope (if it
                 // has the right sign) or the assumed one, at most a factor 8.
-                let s = slope.filter(|s| *s < -1e-3).unwrap_or(slope0);
+                // The slope is kept within [-1, -0.1]: noise or a viscosity-limited
+                // spread can make the secant almost flat, and a flat secant would throw
+                // the next τy far away.
+                let s = slope
+                    .filter(|s| *s < -1e-3)
+                    .unwrap_or(slope0)
+                    .clamp(-1.0, -0.1);
                 let dx = ((ls_t - f_c.spread_m.ln()) / s).clamp(-8f64.ln(), 8f64.ln());
                 let x = (tau_c.ln() + dx).exp().clamp(lo_b, hi_b);
                 if (round_param(x) - tau_c).abs() <= 1e-12 * tau_c {
@@ -700,7 +734,7 @@ fn solve_tau(
             // The 4-digit grid cannot resolve further: accept the best point.
             break;
         }
-        let f = ev.eval(tau, eta, "tau-search")?;
+        let f = ev.eval(tau, eta, label)?;
         pts.push((tau, f));
     }
     let best = pts
@@ -738,6 +772,7 @@ fn local_slope(pts: &[(f64, Forward)]) -> Option<f64> {
 /// Outcome of the η search.
 struct EtaSolve {
     eta: f64,
+    tau: f64,
     f: Forward,
     status: EtaStatus,
     slope: Option<f64>,
@@ -748,15 +783,20 @@ fn stop_of(f: &Forward) -> f64 {
     f.stop_time_s.unwrap_or(f64::INFINITY)
 }
 
-/// Solve stop(η) = target at fixed τ, starting from (eta0, f0).
+/// A run at viscosity η with τy re-solved on the spread: (τy, measurements).
+type AtEta<'a> = dyn FnMut(f64) -> Result<(f64, Forward), InverseError> + 'a;
+
+/// Solve stop(η) = target along the curve on which the spread matches (`eval` re-solves
+/// τy for each η), starting from (eta0, tau0, f0).
 fn solve_eta(
-    ev: &mut Evaluator,
     o: &InverseOptions,
-    tau: f64,
     eta0: f64,
+    tau0: f64,
     f0: Forward,
     target_s: f64,
+    eval: &mut AtEta,
 ) -> Result<EtaSolve, InverseError> {
+    let mut taus: Vec<(f64, f64)> = vec![(eta0, tau0)];
     let (lo_b, hi_b) = o.eta_bounds_pa_s;
     let mut pts: Vec<(f64, Forward)> = vec![(eta0, f0.clone())];
     let close = |f: &Forward| (stop_of(f) - target_s).abs() <= o.stop_tol_s;
@@ -770,6 +810,7 @@ fn solve_eta(
     if close(&f0) {
         return Ok(EtaSolve {
             eta: eta0,
+            tau: tau0,
             f: f0,
             status: EtaStatus::Matched,
             slope: None,
@@ -779,7 +820,7 @@ fn solve_eta(
     let t0 = stop_of(&f0);
     let mut dir: f64 = if t0 < target_s { 1.0 } else { -1.0 };
     let mut flipped = false;
-    for _ in 0..o.max_runs_per_search {
+    for _ in 0..o.max_eta_points {
         let mut sorted = pts.clone();
         sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
         let bracket = sorted.windows(2).find_map(|w| {
@@ -848,7 +889,8 @@ fn solve_eta(
         if pts.iter().any(|p| p.0 == eta) {
             break;
         }
-        let f = ev.eval(tau, eta, "eta-search")?;
+        let (tau_e, f) = eval(eta)?;
+        taus.push((eta, tau_e));
         let done = close(&f);
         pts.push((eta, f));
         if done {
@@ -887,12 +929,38 @@ fn solve_eta(
     } else {
         (best.0, best.1)
     };
+    let tau_out = taus
+        .iter()
+        .rev()
+        .find(|(e, _)| *e == eta_out)
+        .map_or(tau0, |x| x.1);
     Ok(EtaSolve {
         eta: eta_out,
+        tau: tau_out,
         f: f_out,
         status,
         slope,
     })
+}
+
+/// τy expected at viscosity `eta` from earlier (η, τy*) pairs: linear in ln–ln through the
+/// two nearest, the nearest alone with one pair; at most a factor 4 from the nearest.
+fn predict_tau(hist: &[(f64, f64)], eta: f64) -> f64 {
+    let mut h: Vec<(f64, f64)> = hist.to_vec();
+    h.sort_by(|a, b| {
+        (a.0.ln() - eta.ln())
+            .abs()
+            .total_cmp(&(b.0.ln() - eta.ln()).abs())
+    });
+    let (e0, t0) = h[0];
+    match h.get(1) {
+        Some(&(e1, t1)) if (e1.ln() - e0.ln()).abs() > 1e-9 => {
+            let k = (t1.ln() - t0.ln()) / (e1.ln() - e0.ln());
+            let x = t0.ln() + k * (eta.ln() - e0.ln());
+            x.clamp(t0.ln() - 4f64.ln(), t0.ln() + 4f64.ln()).exp()
+        }
+        _ => t0,
+    }
 }
 
 /// d stop / d ln η between `at` and its nearest neighbour (finite stop times only).
@@ -950,38 +1018,45 @@ pub fn invert(
             pass,
             runs: &mut runs,
         };
-        let mut start: Option<(f64, Forward)> = None;
-        for _sweep in 0..o.max_sweeps {
-            let ts = solve_tau(&mut ev, target, o, eta, tau, slope_tau, start.take())?;
-            tau = ts.tau;
-            if let Some(s) = ts.slope.filter(|s| *s < -1e-3) {
-                slope_tau = s;
-            }
-            let es = match target.stop_time_s {
-                None => EtaSolve {
-                    eta,
-                    f: ts.f.clone(),
-                    status: EtaStatus::NoTarget,
-                    slope: None,
-                },
-                Some(st) => solve_eta(&mut ev, o, tau, eta, ts.f.clone(), st)?,
-            };
-            let moved = es.eta != eta;
-            eta = es.eta;
-            let spread_ok =
-                ((es.f.spread_m - target.spread_m) / target.spread_m).abs() <= o.spread_tol_rel;
-            let f_now = es.f.clone();
-            state = Some((ts, es));
-            if !moved || spread_ok {
-                break;
-            }
-            start = Some((tau, f_now));
+        let ts = solve_tau(&mut ev, target, o, eta, tau, slope_tau, "tau-search")?;
+        tau = ts.tau;
+        if let Some(s) = ts.slope.filter(|s| *s < -1e-3) {
+            slope_tau = s.clamp(-1.0, -0.1);
         }
+        let es = match target.stop_time_s {
+            None => EtaSolve {
+                eta,
+                tau,
+                f: ts.f.clone(),
+                status: EtaStatus::NoTarget,
+                slope: None,
+            },
+            Some(st) => {
+                // (η, τy*(η)) pairs for the warm start of each τy search.
+                let mut hist: Vec<(f64, f64)> = vec![(eta, tau)];
+                let mut slope_c = slope_tau;
+                let mut at_eta = |e: f64| -> Result<(f64, Forward), InverseError> {
+                    let pred = predict_tau(&hist, e);
+                    let r = solve_tau(&mut ev, target, o, e, pred, slope_c, "eta-search")?;
+                    if let Some(s) = r.slope.filter(|s| *s < -1e-3) {
+                        slope_c = s.clamp(-1.0, -0.1);
+                    }
+                    hist.push((e, r.tau));
+                    Ok((r.tau, r.f))
+                };
+                solve_eta(o, eta, tau, ts.f.clone(), st, &mut at_eta)?
+            }
+        };
+        eta = es.eta;
+        tau = es.tau;
+        state = Some((ts, es));
     }
     let (ts, es) = state.expect("at least one pass");
     let f = es.f.clone();
     let spread_residual_rel = (f.spread_m - target.spread_m) / target.spread_m;
     let slope = ts.slope.or(Some(slope_tau)).filter(|s| *s < -1e-6);
+    let tau = es.tau;
+    let eta = es.eta;
     let yield_stress_range_pa = slope.map(|s| {
         let d = o.spread_scatter_m / target.spread_m;
         // Larger spread → smaller τ.
@@ -1149,6 +1224,76 @@ mod tests {
         );
         let (elo, ehi) = r.viscosity_range_pa_s.unwrap();
         assert!(((ehi / elo).ln() - 2.0).abs() < 0.05, "{elo} {ehi}");
+    }
+
+    #[test]
+    fn strongly_coupled_spread_and_stop_time_both_match() {
+        // The spread falls 10 % per factor 4 in η, as the 7 mm MPS model does.
+        let mut m = Synthetic::new();
+        m.c = -0.075;
+        let t = target(245.0, Some(0.38));
+        let r = invert(
+            &t,
+            &m,
+            None,
+            &RunCache::in_memory(),
+            &InverseOptions::default(),
+        )
+        .unwrap();
+        assert!(r.spread_converged, "{r:?}");
+        assert_eq!(r.eta_status, EtaStatus::Matched, "{r:?}");
+        assert!(r.stop_residual_s.unwrap().abs() <= 0.02);
+        // The reported pair reproduces the reported spread.
+        let s = m.spread(r.yield_stress_pa, r.plastic_viscosity_pa_s);
+        assert!((s - r.spread_simulated_m).abs() < 1e-12);
+        assert!(r.runs.len() <= 20, "{} runs", r.runs.len());
+    }
+
+    #[test]
+    fn stepwise_spread_stops_at_the_resolution_and_says_so() {
+        // Spread in 8 mm steps (a coarse particle model): 1 % of 180 mm is unreachable
+        // when the target lies between two steps.
+        struct Steps;
+        impl FlowModel for Steps {
+            fn key(&self) -> String {
+                "steps".into()
+            }
+            fn particle_size_m(&self) -> f64 {
+                0.008
+            }
+            fn run(&self, tau: f64, _eta: f64) -> Result<Forward, String> {
+                let d = 0.4 * (tau / 1.0).powf(-0.2);
+                Ok(Forward {
+                    spread_m: (d / 0.008).floor() * 0.008 + 0.004,
+                    stop_time_s: Some(0.3),
+                    steps: 0,
+                    wall_time_s: 0.0,
+                    fluid_particles: 0,
+                    reached_plate_edge: false,
+                })
+            }
+            fn analytic_yield_stress_pa(&self, spread_m: f64) -> f64 {
+                (spread_m / 0.4).powf(-5.0)
+            }
+        }
+        // Steps at ..., 0.172, 0.180, 0.188 m: the target 0.178 m is 1.1 % from the
+        // nearest step.
+        let t = target(178.0, None);
+        let r = invert(
+            &t,
+            &Steps,
+            None,
+            &RunCache::in_memory(),
+            &InverseOptions::default(),
+        )
+        .unwrap();
+        assert!(!r.spread_converged, "{r:?}");
+        assert!(
+            r.spread_residual_rel.abs() < 0.03,
+            "{}",
+            r.spread_residual_rel
+        );
+        assert!(r.runs.len() <= 11, "{} runs", r.runs.len());
     }
 
     #[test]

@@ -29,6 +29,9 @@
 //!   arrest), shared by the 1-D and the MPS bleeding models.
 //! * [`bleed1d`]: the fast 1-D (Kynch) model of the JSCE F 522 bleeding test,
 //!   with the calibration of its one free constant.
+//! * [`bleed_test`]: the JSCE F 522 bleeding test as a multi-component MPS model
+//!   (water, cement and bentonite particles, time-scaled settling with the same drift
+//!   law, mean + 2σ bleeding layer).
 //! * [`ageing`]: fitted ageing laws: the paper's Eq. 9 (KWW yield stress) and
 //!   linear structural build-up as [`rheology::AgeingSource`]s, the paper's
 //!   Eq. 8 flow decay, and the consistency check of the paper's own fits.
@@ -39,6 +42,13 @@
 //! * [`inverse`]: the inverse analysis of the flow test: yield stress and plastic
 //!   viscosity from a measured spread and stoppage time, over a forward-model trait
 //!   (the 3-D MPS flow test, or an analytic stand-in), with an on-disk run cache.
+//! * [`temperature`]: Arrhenius equivalent age (Freiesleben Hansen & Pedersen 1977)
+//!   and the [`temperature::AtTemperature`] adapter that ages a source measured at
+//!   20 °C on equivalent age.
+//! * [`uncertainty`]: seeded, thread-count-independent Monte Carlo through the fast
+//!   models (1-D bleeding, analytic thin-layer flow spread, working time).
+//! * [`sensitivity`]: one-at-a-time sensitivity of spread, stoppage time and bleeding
+//!   to τy, η, γ̇c and the settling diameter (MPS runs cached on disk).
 //!
 //! Planned (not here yet): the JHS A 313 flow test and
 //! the JSCE F 522 bleeding test set-ups, and the inverse analysis that fits
@@ -67,11 +77,15 @@
 
 pub mod ageing;
 pub mod bleed1d;
+pub mod bleed_test;
 pub mod flow_test;
 pub mod inverse;
 pub mod lsq;
 pub mod mix;
 pub mod paper;
 pub mod rheology;
+pub mod sensitivity;
 pub mod settling;
+pub mod temperature;
+pub mod uncertainty;
 pub mod working_time;

@@ -76,11 +76,17 @@ pub struct Bleed1dArgs {
     /// replaces --settling-diameter-um.
     #[arg(long)]
     calibrate: bool,
+    /// Temperature of the specimen from mixing on (°C, -10 to 60): the viscosity
+    /// history runs on the Arrhenius equivalent age (Table 8 was measured at 20 °C;
+    /// the calibration of --calibrate stays at 20 °C, where the bleeding was measured).
+    #[arg(long, value_name = "C", allow_negative_numbers = true)]
+    temperature: Option<f64>,
 }
 
 /// The built parameters of one run, with the provenance of the diameter.
 struct Setup {
     params: Bleed1dParams,
+    temperature_c: Option<f64>,
     provenance: String,
     calibration: Option<Value>,
 }
@@ -164,8 +170,12 @@ fn setup(case: &str, a: &Bleed1dArgs, table: Option<&toml::Table>) -> Result<Set
             "built_in_constant_um": CALIBRATED_SETTLING_DIAMETER_M * 1e6,
         }));
     }
+    if let Some(t) = a.temperature {
+        slurry::temperature::check_temperature_c("--temperature", t)?;
+    }
     Ok(Setup {
         params,
+        temperature_c: a.temperature,
         provenance,
         calibration,
     })
@@ -209,14 +219,32 @@ fn case_name(case: &str) -> Result<String> {
     Ok(paper_case(case)?.name)
 }
 
+/// The rheology of `case` at the temperature of --temperature (None: 20 °C as measured).
+fn source_at(
+    case: &str,
+    h: ViscosityHistory,
+    t_c: Option<f64>,
+) -> Result<Box<dyn slurry::rheology::AgeingSource>> {
+    use slurry::temperature::{Arrhenius, AtTemperature, EquivalentAge};
+    let src = paper_source(case, h)?;
+    Ok(match t_c {
+        None => src,
+        Some(t) => Box::new(AtTemperature::new(
+            src,
+            EquivalentAge::constant(Arrhenius::default(), t)?,
+        )),
+    })
+}
+
 /// One run.
 fn one(case: &str, h: ViscosityHistory, s: &Setup) -> Result<(Bleed1dResult, Value)> {
-    let src = paper_source(case, h)?;
+    let src = source_at(case, h, s.temperature_c)?;
     let r = run_model(&s.params, src.as_ref())?;
     let v = json!({
         "model": "1d",
         "case": case,
         "viscosity": h.name(),
+        "temperature_c": s.temperature_c,
         "bleeding_rate_percent": r.bleeding_rate_percent,
         "bleeding_percent_at_h": readings_json(&r),
         "cement_bottom_vs_top_percent": r.cement_bottom_vs_top_percent,
@@ -357,7 +385,7 @@ fn compare(a: &Bleed1dArgs, table: Option<&toml::Table>) -> Result<()> {
     }
     // Sensitivity of Case-1 time-dependent to the diameter (±30 %).
     let s1 = setup("Case-1", a, table)?;
-    let src = paper_source("Case-1", ViscosityHistory::TimeDependent)?;
+    let src = source_at("Case-1", ViscosityHistory::TimeDependent, a.temperature)?;
     let base = run_model(&s1.params, src.as_ref())?.bleeding_rate_percent;
     let mut sens = serde_json::Map::new();
     let mut sens_lines = Vec::new();

@@ -66,6 +66,12 @@ pub struct FlowArgs {
     /// Slurry age for --case (min, within the Table 8 ages 0–60).
     #[arg(long, value_name = "MIN")]
     age: Option<f64>,
+    /// Slurry temperature since mixing (°C, -10 to 60) for --case/--age: Table 8
+    /// (measured at 20 °C) is taken at the Arrhenius equivalent age of --age (default
+    /// activation energy, docs/engineering-answers.md); the equivalent age must lie
+    /// within 0–60 min.
+    #[arg(long, value_name = "C", allow_negative_numbers = true)]
+    temperature: Option<f64>,
     #[command(flatten)]
     sim: SimOpts,
 }
@@ -116,10 +122,17 @@ pub fn case_rheology(case: &str, age_min: f64) -> Result<RheologyParams> {
 fn configure(a: &FlowArgs, mut case: FlowTestConfig) -> Result<FlowTestConfig> {
     if let Some(name) = &a.case {
         let age = a.age.context("--case needs --age MIN")?;
-        case.rheology = case_rheology(name, age)?;
+        let age = match a.temperature {
+            Some(t) => slurry::temperature::equivalent_age_min(age, t)?,
+            None => age,
+        };
+        case.rheology =
+            case_rheology(name, age).context("(with --temperature: the equivalent age)")?;
         case.density_kg_m3 = paper_case(name)?.design().density_kg_m3;
     } else if a.age.is_some() {
         bail!("--age needs --case NAME");
+    } else if a.temperature.is_some() {
+        bail!("--temperature needs --case NAME --age MIN");
     }
     let r = &mut case.rheology;
     if let Some(v) = a.yield_stress {
@@ -258,6 +271,10 @@ fn flow<const D: usize>(a: &FlowArgs) -> Result<()> {
         "measured_spread_mm": measured,
         "case": a.case,
         "age_min": a.age,
+        "temperature_c": a.temperature,
+        "equivalent_age_min": a.age.map(|m| a.temperature.map_or(Ok(m), |t| {
+            slurry::temperature::equivalent_age_min(m, t)
+        })).transpose()?,
         "yield_stress_pa": case.rheology.yield_stress_pa,
         "plastic_viscosity_pa_s": case.rheology.plastic_viscosity_pa_s,
         "critical_shear_rate_per_s": case.rheology.critical_shear_rate_per_s,

@@ -1,9 +1,14 @@
 //! One module per subcommand.
 
+pub mod assess;
 pub mod bench;
+pub mod bleed;
 pub mod bleed1d;
 pub mod fit;
 pub mod flow;
 pub mod invert;
 pub mod mix;
+pub mod montecarlo;
+pub mod reproduce;
+pub mod sensitivity;
 pub mod validate;

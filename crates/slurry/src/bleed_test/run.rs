@@ -1,0 +1,434 @@
+//! Running the bleeding test: MPS step, drift step, measurements, output.
+
+use super::config::{BleedTestConfig, BleedTestError};
+use super::drift::DriftStepper;
+use super::measure::{measure, profile, BleedMeasure, ProfileBin};
+use super::setup::{build, BleedSetup};
+use crate::bleed1d::READING_TIMES_H;
+use mps_core::io::{write_vtu, CsvTable, PvdIndex};
+use mps_core::params::SolverParams;
+use mps_core::runner::RunStats;
+use mps_core::solver::Simulation;
+use mps_core::step_info::StepInfo;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Output options of a bleeding run.
+#[derive(Clone, Debug, Default)]
+pub struct BleedRunOptions {
+    /// Output directory for `monitor.csv` and frames (None: write nothing).
+    pub out_dir: Option<PathBuf>,
+    /// Write a VTU frame every this many *physical* seconds (None: no frames).
+    pub frame_interval_phys_s: Option<f64>,
+    /// Hard cap on MPS steps (None: run the whole duration).
+    pub max_steps: Option<u64>,
+}
+
+/// The outcome of a bleeding run.
+#[derive(Clone, Debug)]
+pub struct BleedOutcome {
+    /// What was built.
+    pub setup: BleedSetup,
+    /// Final measurement.
+    pub result: BleedMeasure,
+    /// Readings at 1, 3, 6, 12, 24 h (h, Br %), those within the duration.
+    pub readings: Vec<(f64, f64)>,
+    /// Kinetics: (physical time h, Br %, deficit estimate %), every
+    /// `kinetics_interval_s` and at the readings.
+    pub kinetics: Vec<(f64, f64, f64)>,
+    /// Final profile.
+    pub profile: Vec<ProfileBin>,
+    /// Final particle counts per phase (water, cement, bentonite).
+    pub final_phase_counts: [usize; 3],
+    /// Physical time reached (s).
+    pub physical_time_s: f64,
+    /// Total solid–water exchanges.
+    pub swaps: u64,
+    /// Largest |v| Δt_phys / l0 of the run.
+    pub max_step_fraction: f64,
+    /// Material age at which the drift stopped everywhere for good (s), if it did.
+    pub arrest_age_s: Option<f64>,
+    /// Largest fluid speed of the MPS mixture over the run (m/s, simulated time).
+    pub max_mixture_speed_m_s: f64,
+    /// Largest vertical displacement of a fluid particle from its start (m), by the
+    /// MPS mixture motion alone (swaps do not move particles).
+    pub max_mixture_displacement_m: f64,
+    /// Run statistics (steps, wall time, iterations, monitors).
+    pub stats: RunStats,
+}
+
+/// Particles per phase.
+pub fn phase_counts_of<const D: usize>(sim: &Simulation<D>) -> [usize; 3] {
+    let mut c = [0usize; 3];
+    for i in 0..sim.particles.len() {
+        if sim.particles.kind[i] == mps_core::Kind::Fluid {
+            let ph = sim.particles.phase[i] as usize;
+            if ph < 3 {
+                c[ph] += 1;
+            }
+        }
+    }
+    c
+}
+
+/// Build and run the bleeding test in `D` dimensions with spacing `params.spacing`;
+/// `on_step` gets the progress in [0, 1] and the step info.
+pub fn run_bleed<const D: usize>(
+    cfg: &BleedTestConfig,
+    params: &SolverParams,
+    opts: &BleedRunOptions,
+    on_step: &mut dyn FnMut(f64, &StepInfo),
+) -> Result<(BleedOutcome, Simulation<D>), BleedTestError> {
+    let t_wall = Instant::now();
+    let (mut sim, setup) = build::<D>(cfg, params)?;
+    let drift = cfg.drift();
+    let source = cfg.source()?;
+    let s = cfg.time_scale;
+    let l0 = setup.spacing_m;
+    let phi0 = cfg.cement_volume_fraction + cfg.bentonite_volume_fraction;
+    let mut stepper = DriftStepper::new(&sim);
+    let z0: Vec<f64> = {
+        let n = sim
+            .particles
+            .id
+            .iter()
+            .map(|&i| i as usize + 1)
+            .max()
+            .unwrap_or(0);
+        let mut z = vec![0.0; n];
+        for i in 0..sim.particles.len() {
+            z[sim.particles.id[i] as usize] = sim.particles.pos[i][D - 1];
+        }
+        z
+    };
+    let meas = |sim: &Simulation<D>| {
+        let b = profile(&sim.particles, setup.particles_per_row);
+        let m = measure(&b, l0, D, setup.cross_section, setup.volume, phi0);
+        (b, m)
+    };
+    let io = |path: &std::path::Path, e: std::io::Error| BleedTestError::Io {
+        path: path.display().to_string(),
+        source: e,
+    };
+    let mut monitors = CsvTable::new(&StepInfo::CSV_HEADER);
+    let mut pvd = opts
+        .out_dir
+        .as_ref()
+        .map(|d| PvdIndex::new(&d.join("frames"), "particles"));
+    let mut frame_no = 0u64;
+    let mut next_frame = 0.0f64;
+    let mut write_frame = |sim: &Simulation<D>, t_phys: f64, pvd: &mut Option<PvdIndex>| {
+        if let (Some(d), Some(idx)) = (&opts.out_dir, pvd.as_mut()) {
+            let name = format!("frame_{frame_no:05}.vtu");
+            let path = d.join("frames").join(&name);
+            write_vtu(&path, &sim.particles, sim.time_s).map_err(|e| io(&path, e))?;
+            // The index is in physical hours, the frame's TIME field in simulated s.
+            idx.add(t_phys / 3600.0, &name).map_err(|e| io(&path, e))?;
+            frame_no += 1;
+        }
+        Ok::<(), BleedTestError>(())
+    };
+    let mut readings = Vec::new();
+    let (_, m0) = meas(&sim);
+    let mut kinetics = vec![(0.0, m0.bleeding_percent, m0.deficit_percent)];
+    let mut next_k = cfg.kinetics_interval_s;
+    let mut read_iter = READING_TIMES_H
+        .iter()
+        .map(|h| h * 3600.0)
+        .filter(|&t| t <= cfg.duration_s + 1e-9)
+        .peekable();
+    if opts.frame_interval_phys_s.is_some() {
+        write_frame(&sim, 0.0, &mut pvd)?;
+        next_frame += opts.frame_interval_phys_s.unwrap_or(0.0);
+    }
+    let mut stats = RunStats::default();
+    let (mut ppe_it, mut visc_it) = (0u64, 0u64);
+    let mut swaps = 0u64;
+    let mut max_frac = 0.0f64;
+    let mut max_speed = 0.0f64;
+    let mut last_moving_age: Option<f64> = None;
+    let mut arrested_since: Option<f64> = None;
+    let mut t_phys = 0.0f64;
+    while t_phys < cfg.duration_s * (1.0 - 1e-12) {
+        if let Some(m) = opts.max_steps {
+            if stats.steps >= m {
+                break;
+            }
+        }
+        let t0 = sim.time_s;
+        let info = sim.step()?;
+        let dt_sim = sim.time_s - t0;
+        let dt_phys = (s * dt_sim).min(cfg.duration_s - t_phys);
+        let age_mid = cfg.age_at_start_s + t_phys + 0.5 * dt_phys;
+        let params_mid = source.params_at(age_mid);
+        let st = stepper.apply(&mut sim, cfg, &drift, &params_mid, age_mid, dt_phys);
+        t_phys += dt_phys;
+        swaps += st.swaps as u64;
+        max_frac = max_frac.max(st.max_step_fraction);
+        max_speed = max_speed.max(info.max_speed_m_s);
+        if st.max_speed_m_s > 0.0 {
+            last_moving_age = Some(cfg.age_at_start_s + t_phys);
+            arrested_since = None;
+        } else if arrested_since.is_none() {
+            arrested_since = Some(cfg.age_at_start_s + t_phys - dt_phys);
+        }
+        stats.steps += 1;
+        stats.timings.add(&info.timings);
+        ppe_it += info.ppe_iterations as u64;
+        visc_it += info.viscous_iterations as u64;
+        monitors.push(info.csv_row());
+        let mut take = false;
+        while read_iter.peek().is_some_and(|&t| t_phys >= t - 1e-6) {
+            read_iter.next();
+            take = true;
+            let (_, m) = meas(&sim);
+            readings.push(((t_phys / 3600.0 * 1e6).round() / 1e6, m.bleeding_percent));
+        }
+        if t_phys >= next_k - 1e-6 || take {
+            while next_k <= t_phys + 1e-6 {
+                next_k += cfg.kinetics_interval_s;
+            }
+            let (_, m) = meas(&sim);
+            kinetics.push((t_phys / 3600.0, m.bleeding_percent, m.deficit_percent));
+        }
+        if let Some(iv) = opts.frame_interval_phys_s {
+            if t_phys >= next_frame - 1e-6 {
+                write_frame(&sim, t_phys, &mut pvd)?;
+                while next_frame <= t_phys + 1e-6 {
+                    next_frame += iv;
+                }
+            }
+        }
+        on_step(t_phys / cfg.duration_s, &info);
+    }
+    // Readings are labelled by their nominal hour.
+    let readings: Vec<(f64, f64)> = READING_TIMES_H
+        .iter()
+        .zip(readings)
+        .map(|(&h, (_, br))| (h, br))
+        .collect();
+    let (bins, result) = meas(&sim);
+    let mut max_disp = 0.0f64;
+    for i in 0..sim.particles.len() {
+        if sim.particles.kind[i] == mps_core::Kind::Fluid {
+            let d = (sim.particles.pos[i][D - 1] - z0[sim.particles.id[i] as usize]).abs();
+            max_disp = max_disp.max(d);
+        }
+    }
+    if let Some(d) = &opts.out_dir {
+        let path = d.join("monitor.csv");
+        monitors.write(&path).map_err(|e| io(&path, e))?;
+    }
+    let n = stats.steps.max(1) as f64;
+    stats.ppe_iterations_mean = ppe_it as f64 / n;
+    stats.viscous_iterations_mean = visc_it as f64 / n;
+    stats.wall_time_s = t_wall.elapsed().as_secs_f64();
+    stats.monitors = monitors;
+    let _ = last_moving_age;
+    let outcome = BleedOutcome {
+        final_phase_counts: phase_counts_of(&sim),
+        setup,
+        result,
+        readings,
+        kinetics,
+        profile: bins,
+        physical_time_s: t_phys,
+        swaps,
+        max_step_fraction: max_frac,
+        arrest_age_s: arrested_since,
+        max_mixture_speed_m_s: max_speed,
+        max_mixture_displacement_m: max_disp,
+        stats,
+    };
+    Ok((outcome, sim))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bleed_test::config::{BleedTestConfig, CEMENT, WATER};
+    use crate::bleed_test::setup::{assign_phases, phase_counts};
+    use crate::rheology::RheologyParams;
+    use crate::settling::{DriftLaw, SettlingParticle, StokesDrift};
+
+    fn solver(l0: f64) -> SolverParams {
+        SolverParams {
+            spacing: l0,
+            ..SolverParams::default()
+        }
+    }
+
+    /// Issue 4 item 8: one cement particle in a quiescent Newtonian column (τy = 0,
+    /// η = 1 Pa·s, water elsewhere, 20 × 60 mm at l0 = 1 mm, S = 10 000, no arrest) sinks at the
+    /// Stokes velocity D²Δρg/(18η) within 5 %: speed from its positions between 5 and
+    /// 45 mm below the start (40 lattice sites).
+    #[test]
+    fn single_particle_stokes_terminal_velocity() {
+        let l0 = 1e-3;
+        let mut cfg = BleedTestConfig {
+            column_width_m: 0.02,
+            fill_height_m: 0.06,
+            bag_height_m: 0.08,
+            water_volume_fraction: 1.0,
+            cement_volume_fraction: 0.0,
+            bentonite_volume_fraction: 0.0,
+            rheology_override: Some(RheologyParams::bingham(0.0, 1.0, 0.05)),
+            time_scale: 10_000.0,
+            // No yield stress, no solids in the mix: no arrest criterion applies.
+            arrest: crate::bleed1d::ArrestChoice::None,
+            ..BleedTestConfig::default()
+        };
+        cfg.cement_settling_diameter_m = 2e-4;
+        let (mut sim, _) = build::<2>(&cfg, &solver(l0)).unwrap();
+        // Put the one cement particle in the middle of the top row but 5 rows down.
+        let target = [0.0105, 0.0545];
+        let slot = (0..sim.particles.len())
+            .filter(|&i| sim.particles.kind[i] == mps_core::Kind::Fluid)
+            .min_by(|&a, &b| {
+                let d = |i: usize| {
+                    let x = sim.particles.pos[i];
+                    (x[0] - target[0]).powi(2) + (x[1] - target[1]).powi(2)
+                };
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        sim.particles.phase[slot] = CEMENT;
+        let drift = cfg.drift();
+        let v_stokes = {
+            let p = cfg.settling_particle(CEMENT).unwrap();
+            let d = p.diameter_m;
+            d * d * (p.density_kg_m3 - cfg.water_density_kg_m3) * 9.81 / 18.0
+        };
+        let params = RheologyParams::bingham(0.0, 1.0, 0.05);
+        assert!(
+            (drift.terminal_velocity_m_s(
+                &SettlingParticle {
+                    diameter_m: 2e-4,
+                    density_kg_m3: cfg.cement_density_kg_m3
+                },
+                cfg.water_density_kg_m3,
+                &params
+            ) / v_stokes
+                - 1.0)
+                .abs()
+                < 1e-9
+        );
+        let mut stepper = DriftStepper::new(&sim);
+        let z_of_cement = |sim: &Simulation<2>| {
+            (0..sim.particles.len())
+                .find(|&i| sim.particles.phase[i] == CEMENT)
+                .map(|i| sim.particles.pos[i][1])
+                .unwrap()
+        };
+        let z_start = z_of_cement(&sim);
+        let (mut t, mut t_a, mut z_a) = (0.0, None, 0.0);
+        let mut result = None;
+        for _ in 0..20_000 {
+            let t0 = sim.time_s;
+            sim.step().unwrap();
+            let dt = cfg.time_scale * (sim.time_s - t0);
+            stepper.apply(&mut sim, &cfg, &drift as &StokesDrift, &params, t, dt);
+            t += dt;
+            let z = z_of_cement(&sim);
+            if t_a.is_none() && z_start - z >= 5.0 * l0 - 1e-4 {
+                t_a = Some(t);
+                z_a = z;
+            }
+            if let Some(ta) = t_a {
+                if z_start - z >= 45.0 * l0 - 1e-4 {
+                    result = Some((z_a - z) / (t - ta));
+                    break;
+                }
+            }
+        }
+        let v = result.expect("the particle did not fall 45 mm");
+        let err = v / v_stokes - 1.0;
+        eprintln!(
+            "Stokes check: v = {v:.4e} m/s, Stokes {v_stokes:.4e} m/s, error {:.2} %",
+            100.0 * err
+        );
+        assert!(err.abs() < 0.05, "error {err}");
+    }
+
+    #[test]
+    fn phase_assignment_is_reproducible_and_exact() {
+        let f = [0.9104, 0.0799, 0.0097];
+        for n in [1, 7, 1000, 10_000] {
+            let c = phase_counts(n, f);
+            assert_eq!(c.iter().sum::<usize>(), n);
+            for k in 0..3 {
+                assert!((c[k] as f64 - f[k] / f.iter().sum::<f64>() * n as f64).abs() <= 1.0);
+            }
+        }
+        let a = assign_phases(10_000, f, 7);
+        assert_eq!(a, assign_phases(10_000, f, 7));
+        assert_ne!(a, assign_phases(10_000, f, 8));
+        let cement = a.iter().filter(|&&p| p == CEMENT).count();
+        assert_eq!(cement, 799);
+        // Shuffled: the cement is not all in one place.
+        let first_half = a[..5000].iter().filter(|&&p| p == CEMENT).count();
+        assert!((300..500).contains(&first_half), "{first_half}");
+        assert_eq!(a.iter().filter(|&&p| p == WATER).count(), 9104);
+    }
+
+    /// A short coarse run conserves every phase's particle count and bleeds (Br > 0
+    /// with constant viscosity, rule and deficit estimate).
+    #[test]
+    fn short_run_conserves_phases_and_bleeds() {
+        let cfg = BleedTestConfig {
+            history: crate::bleed1d::ViscosityHistory::Constant,
+            duration_s: 3.0 * 3600.0,
+            time_scale: 400_000.0,
+            ..BleedTestConfig::default()
+        };
+        let (o, _) = run_bleed::<2>(
+            &cfg,
+            &solver(0.005),
+            &BleedRunOptions::default(),
+            &mut |_, _| {},
+        )
+        .unwrap();
+        assert_eq!(o.final_phase_counts, o.setup.phase_counts);
+        assert!(o.swaps > 0);
+        assert!(o.result.bleeding_percent > 0.0, "{:?}", o.result);
+        assert!(o.result.deficit_percent > 0.0);
+        eprintln!(
+            "short run: Br {:.2} %, deficit {:.2} %, cement bottom vs top {:.1} %",
+            o.result.bleeding_percent,
+            o.result.deficit_percent,
+            o.result.cement_bottom_vs_top_percent
+        );
+        assert!(o.result.cement_bottom_vs_top_percent.is_finite());
+        assert_eq!(o.readings.len(), 2);
+    }
+
+    #[test]
+    fn bad_input_is_rejected_with_the_field() {
+        let l0 = 1e-3;
+        let base = BleedTestConfig::default();
+        let msg = |c: &BleedTestConfig, l: f64| c.validate(l).unwrap_err().to_string();
+        assert!(base.validate(l0).is_ok());
+        let c = BleedTestConfig {
+            water_volume_fraction: 0.95,
+            ..base.clone()
+        };
+        assert!(msg(&c, l0).contains("sum of the volume fractions"));
+        let c = BleedTestConfig {
+            cement_density_kg_m3: -1.0,
+            ..base.clone()
+        };
+        assert!(msg(&c, l0).contains("cement_density_kg_m3"));
+        let c = BleedTestConfig {
+            fill_height_m: 0.31,
+            ..base.clone()
+        };
+        assert!(msg(&c, l0).contains("bag height"));
+        assert!(msg(&base, 0.025).contains("column radius"));
+        assert!(BleedTestConfig::for_case(
+            "Case-9",
+            crate::bleed1d::ViscosityHistory::TimeDependent,
+            crate::bleed_test::DensityChoice::Table4
+        )
+        .is_err());
+    }
+}

@@ -1,0 +1,434 @@
+//! One-at-a-time sensitivity of the predictions to the model parameters (paper §5.5).
+//!
+//! Each parameter is multiplied by (1 ± change/100) with all others at their base
+//! values, and each output's relative response 100 (y/y₀ − 1) is reported:
+//!
+//! | parameter | default change | outputs |
+//! |---|---|---|
+//! | yield stress τy (whole τy(age) curve) | ±20 % | spread, stoppage time, bleeding |
+//! | plastic viscosity η | ±20 % | spread, stoppage time, bleeding |
+//! | critical shear rate γ̇c | ±50 % | spread, stoppage time, bleeding |
+//! | settling (floc) diameter D of the 1-D model | ±30 % | bleeding |
+//!
+//! (the paper's ranges, `[sensitivity_paper]` of paper-data.toml).
+//!
+//! * **Spread and stoppage time**: the flow test at one age (default 60 min, where the
+//!   pancakes are thickest and a coarse particle model is closest to the thin-layer
+//!   solution), with the case's rheology at that age. [`FlowChoice::Mps`]: the 3-D MPS
+//!   flow test ([`crate::inverse::MpsFlowModel`], quarter model) at a coarse particle
+//!   size (default 6 mm); every run is cached on disk by its full parameter set
+//!   ([`crate::inverse::RunCache`]: configuration incl. γ̇c, solver settings, τy, η).
+//!   [`FlowChoice::Analytic`]: the Roussel–Coussot stop spread (independent of η and
+//!   γ̇c, so their responses are exactly 0; no stoppage time).
+//! * **Bleeding**: the 1-D model ([`crate::uncertainty::bleeding_fast`], exact) on the
+//!   case's rheology history ([`crate::uncertainty::CaseModel`]).
+
+use crate::bleed1d::Bleed1dParams;
+use crate::flow_test::FlowTestConfig;
+use crate::inverse::{round_param, FlowModel, MpsFlowModel, RunCache};
+use crate::rheology::AgeingSource;
+use crate::uncertainty::{analytic_spread_mm, bleeding_fast, CaseModel, Scaled, UncertaintyError};
+use serde::Serialize;
+
+/// A perturbed parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Parameter {
+    /// Yield stress τy.
+    YieldStress,
+    /// Plastic viscosity η.
+    PlasticViscosity,
+    /// Critical shear rate γ̇c.
+    CriticalShearRate,
+    /// Settling (floc) diameter of the 1-D bleeding model.
+    SettlingDiameter,
+}
+
+impl Parameter {
+    /// All parameters, in report order.
+    pub const ALL: [Parameter; 4] = [
+        Self::YieldStress,
+        Self::PlasticViscosity,
+        Self::CriticalShearRate,
+        Self::SettlingDiameter,
+    ];
+
+    /// Name in summaries (`yield_stress`, …).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::YieldStress => "yield_stress",
+            Self::PlasticViscosity => "plastic_viscosity",
+            Self::CriticalShearRate => "critical_shear_rate",
+            Self::SettlingDiameter => "settling_diameter",
+        }
+    }
+
+    /// The paper's perturbation (percent, §5.5).
+    pub fn paper_change_percent(&self) -> f64 {
+        match self {
+            Self::YieldStress | Self::PlasticViscosity => 20.0,
+            Self::CriticalShearRate => 50.0,
+            Self::SettlingDiameter => 30.0,
+        }
+    }
+}
+
+/// An output.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Output {
+    /// Final flow spread (mm).
+    Spread,
+    /// Flow stoppage time (s), MPS only.
+    StoppageTime,
+    /// 24 h bleeding rate (percent), 1-D model.
+    Bleeding,
+}
+
+impl Output {
+    /// Name in summaries (`spread`, `stoppage_time`, `bleeding`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Spread => "spread",
+            Self::StoppageTime => "stoppage_time",
+            Self::Bleeding => "bleeding",
+        }
+    }
+
+    /// Unit of the output's values.
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Self::Spread => "mm",
+            Self::StoppageTime => "s",
+            Self::Bleeding => "%",
+        }
+    }
+}
+
+/// Which flow model gives spread and stoppage time.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlowChoice {
+    /// 3-D MPS flow test at particle size `particle_size_m` (m).
+    Mps {
+        /// Particle size l0 (m).
+        particle_size_m: f64,
+    },
+    /// Roussel–Coussot thin-layer stop spread.
+    Analytic,
+}
+
+/// What to perturb and how.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SensitivitySpec {
+    /// (parameter, change percent); each is run at −change and +change.
+    pub changes: Vec<(Parameter, f64)>,
+    /// Age of the flow test (min; default 60).
+    pub age_min: f64,
+    /// Flow model (default MPS at 6 mm).
+    pub flow: FlowChoice,
+}
+
+impl Default for SensitivitySpec {
+    fn default() -> Self {
+        Self {
+            changes: Parameter::ALL
+                .iter()
+                .map(|p| (*p, p.paper_change_percent()))
+                .collect(),
+            age_min: 60.0,
+            flow: FlowChoice::Mps {
+                particle_size_m: 0.006,
+            },
+        }
+    }
+}
+
+impl SensitivitySpec {
+    /// Check the ranges; the message names the field.
+    pub fn validate(&self) -> Result<(), UncertaintyError> {
+        for (p, c) in &self.changes {
+            if !(c.is_finite() && *c > 0.0 && *c < 100.0) {
+                return Err(UncertaintyError::Invalid(format!(
+                    "change of {} = {c} %: must be in (0, 100)",
+                    p.name()
+                )));
+            }
+        }
+        if !(self.age_min.is_finite() && self.age_min >= 0.0) {
+            return Err(UncertaintyError::Invalid(format!(
+                "age = {} min: must be >= 0",
+                self.age_min
+            )));
+        }
+        if let FlowChoice::Mps { particle_size_m } = self.flow {
+            FlowTestConfig::default()
+                .validate(particle_size_m)
+                .map_err(|e| UncertaintyError::Invalid(e.to_string()))?;
+        }
+        Ok(())
+    }
+}
+
+/// One row of the sensitivity table.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SensitivityRow {
+    /// Case name.
+    pub case: String,
+    /// Perturbed parameter (`yield_stress`, …).
+    pub parameter: &'static str,
+    /// Signed change of the parameter (percent).
+    pub change_percent: f64,
+    /// Output (`spread`, `stoppage_time`, `bleeding`).
+    pub output: &'static str,
+    /// Unit of `base_value` and `value`.
+    pub unit: &'static str,
+    /// Output at the base parameters.
+    pub base_value: f64,
+    /// Output with the perturbation.
+    pub value: f64,
+    /// 100 (value/base − 1) (percent).
+    pub response_percent: f64,
+    /// The model that gave the output (`mps-3d l0=6mm`, `analytic`, `1d`).
+    pub model: String,
+}
+
+/// Spread (m) and stoppage time (s) of one flow run.
+fn flow_run(
+    flow: FlowChoice,
+    cfg: &FlowTestConfig,
+    cache: &RunCache,
+    runs: &mut usize,
+) -> Result<(f64, Option<f64>), UncertaintyError> {
+    match flow {
+        FlowChoice::Analytic => Ok((
+            analytic_spread_mm(cfg.density_kg_m3, cfg.rheology.yield_stress_pa) * 1e-3,
+            None,
+        )),
+        FlowChoice::Mps { particle_size_m } => {
+            let model = MpsFlowModel::new(cfg.clone(), particle_size_m)
+                .map_err(UncertaintyError::Invalid)?;
+            let key = model.key();
+            let (ty, eta) = (
+                round_param(cfg.rheology.yield_stress_pa),
+                round_param(cfg.rheology.plastic_viscosity_pa_s),
+            );
+            if let Some(f) = cache.get(&key, ty, eta) {
+                return Ok((f.spread_m, f.stop_time_s));
+            }
+            let f = model.run(ty, eta).map_err(UncertaintyError::Invalid)?;
+            *runs += 1;
+            cache
+                .put(&key, ty, eta, &f)
+                .map_err(UncertaintyError::Invalid)?;
+            Ok((f.spread_m, f.stop_time_s))
+        }
+    }
+}
+
+/// The result of [`run_sensitivity`].
+#[derive(Clone, Debug, Serialize)]
+pub struct SensitivityResult {
+    /// The rows, per case: flow rows, then bleeding rows, parameters in spec order,
+    /// −change before +change.
+    pub rows: Vec<SensitivityRow>,
+    /// MPS runs actually executed (cache misses).
+    pub mps_runs: usize,
+    /// Flow runs requested (hits + misses + analytic).
+    pub flow_evaluations: usize,
+}
+
+/// Run the one-at-a-time sensitivity for `cases`; MPS runs go through `cache`;
+/// `progress` is called with a description before each flow evaluation.
+pub fn run_sensitivity(
+    cases: &[CaseModel],
+    spec: &SensitivitySpec,
+    cache: &RunCache,
+    progress: &mut dyn FnMut(&str),
+) -> Result<SensitivityResult, UncertaintyError> {
+    spec.validate()?;
+    let mut rows = Vec::new();
+    let mut mps_runs = 0;
+    let mut evals = 0;
+    let flow_name = match spec.flow {
+        FlowChoice::Analytic => "analytic (Roussel-Coussot)".to_string(),
+        FlowChoice::Mps { particle_size_m } => {
+            format!("mps-3d l0={}mm", particle_size_m * 1e3)
+        }
+    };
+    for case in cases {
+        // Flow at the given age.
+        let base_params = case.source.params_at(spec.age_min * 60.0);
+        let base_cfg = FlowTestConfig {
+            density_kg_m3: case.density_kg_m3,
+            rheology: base_params,
+            ..FlowTestConfig::default()
+        };
+        progress(&format!("{} base flow run", case.name));
+        evals += 1;
+        let (s0, t0) = flow_run(spec.flow, &base_cfg, cache, &mut mps_runs)?;
+        for &(p, change) in &spec.changes {
+            if p == Parameter::SettlingDiameter {
+                continue;
+            }
+            for sign in [-1.0, 1.0] {
+                let f = 1.0 + sign * change / 100.0;
+                let mut cfg = base_cfg.clone();
+                match p {
+                    Parameter::YieldStress => cfg.rheology.yield_stress_pa *= f,
+                    Parameter::PlasticViscosity => cfg.rheology.plastic_viscosity_pa_s *= f,
+                    Parameter::CriticalShearRate => cfg.rheology.critical_shear_rate_per_s *= f,
+                    Parameter::SettlingDiameter => unreachable!(),
+                }
+                progress(&format!("{} {} {:+}%", case.name, p.name(), sign * change));
+                evals += 1;
+                let (s, t) = flow_run(spec.flow, &cfg, cache, &mut mps_runs)?;
+                let mut push = |o: Output, base: f64, v: f64, scale: f64| {
+                    rows.push(SensitivityRow {
+                        case: case.name.clone(),
+                        parameter: p.name(),
+                        change_percent: sign * change,
+                        output: o.name(),
+                        unit: o.unit(),
+                        base_value: base * scale,
+                        value: v * scale,
+                        response_percent: 100.0 * (v / base - 1.0),
+                        model: flow_name.clone(),
+                    })
+                };
+                push(Output::Spread, s0, s, 1e3);
+                if let (Some(t0), Some(t)) = (t0, t) {
+                    push(Output::StoppageTime, t0, t, 1.0);
+                }
+            }
+        }
+        // Bleeding (1-D).
+        let b0 = bleeding_fast(&case.bleed, &case.source)?;
+        for &(p, change) in &spec.changes {
+            for sign in [-1.0, 1.0] {
+                let f = 1.0 + sign * change / 100.0;
+                let mut scaled = Scaled {
+                    inner: &case.source,
+                    tau_y: 1.0,
+                    eta: 1.0,
+                    gamma_c: 1.0,
+                };
+                let mut params: Bleed1dParams = case.bleed.clone();
+                match p {
+                    Parameter::YieldStress => scaled.tau_y = f,
+                    Parameter::PlasticViscosity => scaled.eta = f,
+                    Parameter::CriticalShearRate => scaled.gamma_c = f,
+                    Parameter::SettlingDiameter => params.settling_diameter_m *= f,
+                }
+                let b = bleeding_fast(&params, &scaled as &dyn AgeingSource)?;
+                rows.push(SensitivityRow {
+                    case: case.name.clone(),
+                    parameter: p.name(),
+                    change_percent: sign * change,
+                    output: Output::Bleeding.name(),
+                    unit: Output::Bleeding.unit(),
+                    base_value: b0,
+                    value: b,
+                    response_percent: 100.0 * (b / b0 - 1.0),
+                    model: format!("1d ({} cells)", case.bleed.cells),
+                });
+            }
+        }
+    }
+    Ok(SensitivityResult {
+        rows,
+        mps_runs,
+        flow_evaluations: evals,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn find<'a>(
+        rows: &'a [SensitivityRow],
+        case: &str,
+        p: &str,
+        c: f64,
+        o: &str,
+    ) -> &'a SensitivityRow {
+        rows.iter()
+            .find(|r| r.case == case && r.parameter == p && r.change_percent == c && r.output == o)
+            .unwrap_or_else(|| panic!("no row {case} {p} {c} {o}"))
+    }
+
+    #[test]
+    fn signs_analytic_and_1d() {
+        let cases = [
+            CaseModel::paper("Case-1", 250).unwrap(),
+            CaseModel::paper("Case-2", 250).unwrap(),
+        ];
+        let spec = SensitivitySpec {
+            flow: FlowChoice::Analytic,
+            ..Default::default()
+        };
+        let r = run_sensitivity(&cases, &spec, &RunCache::in_memory(), &mut |_| {}).unwrap();
+        for case in ["Case-1", "Case-2"] {
+            // More τy → smaller spread, less bleeding; less τy → the opposite.
+            assert!(find(&r.rows, case, "yield_stress", 20.0, "spread").response_percent < 0.0);
+            assert!(find(&r.rows, case, "yield_stress", -20.0, "spread").response_percent > 0.0);
+            assert!(find(&r.rows, case, "yield_stress", 20.0, "bleeding").response_percent < 0.0);
+            assert!(find(&r.rows, case, "yield_stress", -20.0, "bleeding").response_percent > 0.0);
+            // Larger flocs bleed more.
+            assert!(
+                find(&r.rows, case, "settling_diameter", 30.0, "bleeding").response_percent > 0.0
+            );
+            assert!(
+                find(&r.rows, case, "settling_diameter", -30.0, "bleeding").response_percent < 0.0
+            );
+            // The thin-layer solution does not see η.
+            assert_eq!(
+                find(&r.rows, case, "plastic_viscosity", 20.0, "spread").response_percent,
+                0.0
+            );
+            // Thin-layer: spread ∝ τy^(-1/5).
+            let s = find(&r.rows, case, "yield_stress", 20.0, "spread");
+            assert!((s.value / s.base_value - 1.2f64.powf(-0.2)).abs() < 1e-9);
+        }
+        assert_eq!(r.mps_runs, 0);
+        // No stoppage time without MPS.
+        assert!(r.rows.iter().all(|x| x.output != "stoppage_time"));
+    }
+
+    #[test]
+    fn more_yield_stress_monotonically_less_bleeding_and_spread() {
+        let case = CaseModel::paper("Case-1", 250).unwrap();
+        let mut prev_b = f64::INFINITY;
+        let mut prev_s = f64::INFINITY;
+        for f in [0.8, 0.9, 1.0, 1.1, 1.2] {
+            let sc = Scaled {
+                inner: &case.source,
+                tau_y: f,
+                eta: 1.0,
+                gamma_c: 1.0,
+            };
+            let b = bleeding_fast(&case.bleed, &sc).unwrap();
+            let s = analytic_spread_mm(case.density_kg_m3, sc.params_at(3600.0).yield_stress_pa);
+            assert!(b < prev_b && s < prev_s, "factor {f}: {b} % {s} mm");
+            prev_b = b;
+            prev_s = s;
+        }
+    }
+
+    #[test]
+    fn bad_spec_refused() {
+        let bad = SensitivitySpec {
+            changes: vec![(Parameter::YieldStress, 120.0)],
+            ..Default::default()
+        };
+        assert!(bad.validate().is_err());
+        let coarse = SensitivitySpec {
+            flow: FlowChoice::Mps {
+                particle_size_m: 0.009,
+            },
+            ..Default::default()
+        };
+        assert!(coarse.validate().is_err());
+    }
+}

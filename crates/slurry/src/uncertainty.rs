@@ -1,0 +1,924 @@
+//! Monte Carlo propagation of input uncertainty through the fast models.
+//!
+//! The fast models are the 1-D bleeding model ([`crate::bleed1d`]) and the *analytic
+//! flow model*: the Roussel–Coussot (2005) thin-layer stop spread of the JHS A 313
+//! cylinder for the yield stress at the slurry's (equivalent) age. The analytic spread
+//! depends on τy and the density only (not on η or γ̇c); measured against the 3-D MPS
+//! flow test it is −0.3 % off at τy = 15 Pa, −4.7 % at 10 Pa and −12.9 % at 5 Pa (2 mm
+//! particles, docs/validation.md §7), so it is an approximation for thin pancakes.
+//!
+//! ## The sampler
+//!
+//! Sample `i` of a run with seed `s` draws all its inputs from its own ChaCha8 stream
+//! (`ChaCha8Rng::seed_from_u64(s)` with stream `i`), always in the same order and the
+//! same number of draws, so a sample does not depend on which thread evaluates it or
+//! on how many samples there are. Samples are evaluated with a rayon map and collected
+//! in index order; every reduction (means, percentiles, probabilities) is a sequential
+//! pass in index order. The result is identical on any number of threads.
+//!
+//! ## Uncertain inputs ([`UncertaintySpec`], defaults)
+//!
+//! Multiplicative factors are log-normal with mean 1 and the stated relative standard
+//! deviation s (σ² = ln(1 + s²)); the paper's "±x %" ranges are read as one standard
+//! deviation (the paper gives no distribution).
+//!
+//! * **Inverse-analysis uncertainty of τy**: ±20 % (the paper's §5.5 perturbation), one
+//!   factor per case and sample on the whole τy(age) curve.
+//! * **Measurement scatter of the spreads**: 5 mm standard deviation (assumed: the paper
+//!   shows error bars in Figure 9 but states no value; the plate has rings every 10 mm).
+//!   A spread error ε changes the inverted yield stress by (1 + ε/F)⁻⁵ (the thin-layer
+//!   solution τy ∝ F⁻⁵), with F the case's measured spread at placement.
+//! * **η**: ±20 % (§5.5), **γ̇c**: ±50 % (§5.5).
+//! * **Settling (floc) diameter D**: two parts. (a) The measurement scatter of Case-1's
+//!   bleeding (2.5 ± 0.3 %, Table 6), which D is calibrated to: a sampled measurement B
+//!   gives D = D₀ (B/2.5)^(1/k), with k the local exponent of Br ∝ D^k of the calibration
+//!   case (measured by [`bleeding_diameter_exponent`], a linearisation of the bisection).
+//!   (b) A model-form uncertainty of ±30 % (the paper's particle-size range), common to
+//!   both cases by default (D is one model constant) or independent per case.
+//! * **Temperature**: 20 ± 2 °C (the paper's laboratory tolerance), common to the cases
+//!   of a sample; the rheology ages on the Arrhenius equivalent age
+//!   ([`crate::temperature`]).
+//!
+//! ## Outputs per case and sample ([`CaseSample`])
+//!
+//! 24 h bleeding (1-D model, [`bleeding_fast`]), working time (first age at which the
+//! analytic spread falls below the threshold, 180 mm; `None` beyond the horizon) and
+//! the analytic spread at the placement age.
+
+use crate::ageing::{Kww, KwwFitSpec, Param};
+use crate::bleed1d::{Bleed1dError, Bleed1dParams, Column};
+use crate::flow_test::FlowTestConfig;
+use crate::inverse::roussel_coussot_yield_stress_pa;
+use crate::mix::paper_case;
+use crate::paper::paper;
+use crate::rheology::{AgeingSource, PiecewiseLinearSource, RheologyParams};
+use crate::temperature::{
+    check_temperature_c, Arrhenius, AtTemperature, EquivalentAge, TemperatureError,
+    MAX_TEMPERATURE_C, MIN_TEMPERATURE_C,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+use thiserror::Error;
+
+/// A failure of the uncertainty analysis.
+#[derive(Debug, Error)]
+pub enum UncertaintyError {
+    /// A bad option; the message names it and its allowed range.
+    #[error("{0}")]
+    Invalid(String),
+    /// The bleeding model refused its input.
+    #[error(transparent)]
+    Bleed(#[from] Bleed1dError),
+    /// A bad temperature or activation energy.
+    #[error(transparent)]
+    Temperature(#[from] TemperatureError),
+}
+
+fn invalid(msg: impl Into<String>) -> UncertaintyError {
+    UncertaintyError::Invalid(msg.into())
+}
+
+/// A mix prepared for the fast models: its rheology at the reference temperature as a
+/// function of age, its density, and the 1-D bleeding parameters of its composition.
+#[derive(Clone, Debug)]
+pub struct CaseModel {
+    /// Name for reports.
+    pub name: String,
+    /// Mix density (kg/m³), for the analytic flow model.
+    pub density_kg_m3: f64,
+    /// Rheology at the reference temperature (20 °C) against age; τy must not decrease
+    /// with age (checked by [`CaseModel::new`]).
+    pub source: PiecewiseLinearSource,
+    /// Parameters of the 1-D bleeding model (composition, settling diameter, cells).
+    pub bleed: Bleed1dParams,
+    /// Measured spread at placement (mm) that the spread scatter is relative to.
+    pub reference_spread_mm: f64,
+    /// Where the rheology comes from.
+    pub provenance: String,
+}
+
+impl CaseModel {
+    /// A case model; checks that τy does not decrease with age (the fast bleeding run
+    /// and the working-time search rely on it) and the bleeding parameters.
+    pub fn new(
+        name: impl Into<String>,
+        density_kg_m3: f64,
+        source: PiecewiseLinearSource,
+        bleed: Bleed1dParams,
+        reference_spread_mm: f64,
+        provenance: impl Into<String>,
+    ) -> Result<Self, UncertaintyError> {
+        let name = name.into();
+        if !(density_kg_m3 > 0.0 && density_kg_m3.is_finite()) {
+            return Err(invalid(format!(
+                "{name}: density {density_kg_m3} kg/m3 must be > 0"
+            )));
+        }
+        if !(reference_spread_mm > 0.0 && reference_spread_mm.is_finite()) {
+            return Err(invalid(format!(
+                "{name}: reference spread {reference_spread_mm} mm must be > 0"
+            )));
+        }
+        for w in source.params().windows(2) {
+            if w[1].yield_stress_pa < w[0].yield_stress_pa {
+                return Err(invalid(format!(
+                    "{name}: the yield stress decreases with age ({} -> {} Pa); the fast \
+                     models need a non-decreasing tau_y(age)",
+                    w[0].yield_stress_pa, w[1].yield_stress_pa
+                )));
+            }
+        }
+        bleed.validate()?;
+        Ok(Self {
+            name,
+            density_kg_m3,
+            source,
+            bleed,
+            reference_spread_mm,
+            provenance: provenance.into(),
+        })
+    }
+
+    /// A paper case (Case-1, Case-2) with `cells` cells in the 1-D model: Table 8 at 0,
+    /// 30 and 60 min, linear in between (as `bleed-1d`), continued beyond 60 min to 24 h
+    /// by the Eq. 9 (KWW) fit to Table 8 with the paper's τ fixed (as `fit`; every 10
+    /// min, an extrapolation), η held at its 60 min value; the mix density of the mix
+    /// design; the measured spread at 0 min.
+    pub fn paper(case: &str, cells: usize) -> Result<Self, UncertaintyError> {
+        let p = paper();
+        let inv = p
+            .rheology_inverse_for(case)
+            .ok_or_else(|| invalid(format!("no Table 8 rheology for case {case:?}")))?;
+        let eq9 = p
+            .eq9_kww_fit
+            .get(&inv.case)
+            .ok_or_else(|| invalid(format!("no Eq. 9 constants for {case:?}")))?;
+        let ages_s: Vec<f64> = inv.age_min.iter().map(|m| m * 60.0).collect();
+        let spec = KwwFitSpec {
+            tau_s: Param::Fixed(eq9.tau_min * 60.0),
+            ..Default::default()
+        };
+        let (kww, _) = Kww::fit(&ages_s, &inv.yield_stress_pa, &spec)
+            .map_err(|e| invalid(format!("Eq. 9 fit of {case}: {e}")))?;
+        let gc = inv.critical_shear_rate_per_s;
+        let mut ages = ages_s.clone();
+        let mut params: Vec<RheologyParams> = inv
+            .yield_stress_pa
+            .iter()
+            .zip(&inv.plastic_viscosity_pa_s)
+            .map(|(&t, &e)| RheologyParams::bingham(t, e, gc))
+            .collect();
+        let last = *params.last().expect("Table 8 has ages");
+        let end = *ages_s.last().expect("Table 8 has ages");
+        let mut a = end + 600.0;
+        while a <= 24.0 * 3600.0 + 1e-9 {
+            use crate::ageing::YieldStressLaw;
+            let ty = kww.yield_stress_pa(a).max(last.yield_stress_pa);
+            ages.push(a);
+            params.push(RheologyParams::bingham(ty, last.plastic_viscosity_pa_s, gc));
+            a += 600.0;
+        }
+        let source = PiecewiseLinearSource::new(ages, params)
+            .map_err(|e| invalid(format!("{case}: {e}")))?;
+        let mix = paper_case(case).map_err(|e| invalid(e.to_string()))?;
+        let mut bleed = Bleed1dParams::for_case(&mix.name)?;
+        bleed.cells = cells;
+        let spread0 = p
+            .flow_measurements_for(&mix.name)
+            .find(|m| m.age_min == 0.0)
+            .map(|m| m.spread_mm)
+            .ok_or_else(|| invalid(format!("no measured spread at 0 min for {case}")))?;
+        Self::new(
+            mix.name.clone(),
+            mix.design().density_kg_m3,
+            source,
+            bleed,
+            spread0,
+            format!(
+                "Table 8 (0/30/60 min, linear), continued by {} beyond 60 min (extrapolated), eta held",
+                kww_describe(&kww)
+            ),
+        )
+    }
+}
+
+fn kww_describe(k: &Kww) -> String {
+    use crate::ageing::YieldStressLaw;
+    k.describe()
+}
+
+/// A source with every τy, η and γ̇c multiplied by a factor.
+#[derive(Clone, Copy, Debug)]
+pub struct Scaled<'a> {
+    /// The source scaled.
+    pub inner: &'a PiecewiseLinearSource,
+    /// Factor on τy (–).
+    pub tau_y: f64,
+    /// Factor on η (–).
+    pub eta: f64,
+    /// Factor on γ̇c (–).
+    pub gamma_c: f64,
+}
+
+impl AgeingSource for Scaled<'_> {
+    fn params_at(&self, age_s: f64) -> RheologyParams {
+        let p = self.inner.params_at(age_s);
+        RheologyParams {
+            yield_stress_pa: p.yield_stress_pa * self.tau_y,
+            plastic_viscosity_pa_s: p.plastic_viscosity_pa_s * self.eta,
+            critical_shear_rate_per_s: p.critical_shear_rate_per_s * self.gamma_c,
+            flow_index: p.flow_index,
+        }
+    }
+    fn data_range_s(&self) -> Option<(f64, f64)> {
+        self.inner.data_range_s()
+    }
+    fn describe(&self) -> String {
+        format!(
+            "{} x (tau_y {:.3}, eta {:.3}, gamma_c {:.3})",
+            self.inner.describe(),
+            self.tau_y,
+            self.eta,
+            self.gamma_c
+        )
+    }
+}
+
+/// The analytic flow model: Roussel–Coussot (2005) stop spread (mm) of the JHS A 313
+/// cylinder (80 × 80 mm) for yield stress `tau_y_pa` (Pa) and density `density_kg_m3`
+/// (kg/m³); infinite for τy = 0. Independent of η and γ̇c.
+pub fn analytic_spread_mm(density_kg_m3: f64, tau_y_pa: f64) -> f64 {
+    let cfg = FlowTestConfig {
+        density_kg_m3,
+        rheology: RheologyParams {
+            yield_stress_pa: tau_y_pa,
+            ..RheologyParams::default()
+        },
+        ..FlowTestConfig::default()
+    };
+    cfg.roussel_coussot_diameter_m(cfg.sample_volume_m3())
+        .map_or(f64::INFINITY, |d| d * 1e3)
+}
+
+/// The yield stress (Pa) at which the analytic spread equals `spread_mm` (mm): the
+/// Roussel–Coussot inversion for the JHS A 313 cylinder.
+pub fn analytic_yield_stress_pa(density_kg_m3: f64, spread_mm: f64) -> f64 {
+    let cfg = FlowTestConfig::default();
+    roussel_coussot_yield_stress_pa(
+        density_kg_m3,
+        cfg.gravity_m_s2,
+        cfg.sample_volume_m3(),
+        spread_mm * 1e-3,
+    )
+}
+
+/// 24 h bleeding (percent) of the 1-D model, stopping as soon as all unpacked solids
+/// are arrested. Exact (identical to [`crate::bleed1d::run`]'s bleeding rate, the same
+/// steps up to the arrest) when τy(age) of `source` never decreases: the wall-plug
+/// arrest then lasts, nothing moves any more and the clear water stays as it is.
+pub fn bleeding_fast(
+    params: &Bleed1dParams,
+    source: &dyn AgeingSource,
+) -> Result<f64, Bleed1dError> {
+    let drift = params.drift();
+    let mut col = Column::new(params, &drift, source)?;
+    let dur = params.duration_s;
+    let mut t = 0.0;
+    while t < dur {
+        t = (t + params.output_interval_s).min(dur);
+        col.advance_to(t);
+        if col.arrest_age_s().is_some() {
+            break;
+        }
+    }
+    Ok(col.bleeding_percent())
+}
+
+/// Local exponent k of Br ∝ D^k (–) of `case` at its settling diameter: from runs at
+/// 0.7 D and 1.3 D (the paper's ±30 %), k = ln(Br₊/Br₋)/ln(1.3/0.7).
+pub fn bleeding_diameter_exponent(case: &CaseModel) -> Result<f64, UncertaintyError> {
+    let br = |f: f64| {
+        let p = Bleed1dParams {
+            settling_diameter_m: f * case.bleed.settling_diameter_m,
+            ..case.bleed.clone()
+        };
+        bleeding_fast(&p, &case.source)
+    };
+    let (lo, hi) = (br(0.7)?, br(1.3)?);
+    if !(lo > 0.0 && hi > lo) {
+        return Err(invalid(format!(
+            "{}: bleeding does not grow with the settling diameter ({lo} % at 0.7 D, {hi} % at 1.3 D)",
+            case.name
+        )));
+    }
+    Ok((hi / lo).ln() / (1.3f64 / 0.7).ln())
+}
+
+/// First real age (min) in [0, `horizon_min`] at which the analytic spread of `source`
+/// (aged on `clock`, density `density_kg_m3`) falls below `threshold_mm`; `Some(0)` if
+/// it starts below, `None` if it stays above up to the horizon. Needs a non-decreasing
+/// τy(age); bisection to 1e-6 min.
+pub fn working_time_min(
+    source: &dyn AgeingSource,
+    clock: &EquivalentAge,
+    density_kg_m3: f64,
+    threshold_mm: f64,
+    horizon_min: f64,
+) -> Option<f64> {
+    let crit = analytic_yield_stress_pa(density_kg_m3, threshold_mm);
+    let ty = |age_min: f64| {
+        source
+            .params_at(clock.equivalent_age_s(age_min * 60.0))
+            .yield_stress_pa
+    };
+    // Spread < threshold  <=>  τy > crit.
+    if ty(0.0) > crit {
+        return Some(0.0);
+    }
+    if ty(horizon_min) <= crit {
+        return None;
+    }
+    let (mut a, mut b) = (0.0, horizon_min);
+    while b - a > 1e-6 {
+        let m = 0.5 * (a + b);
+        if ty(m) > crit {
+            b = m;
+        } else {
+            a = m;
+        }
+    }
+    Some(b)
+}
+
+/// What is uncertain and how much (see the module docs). Relative standard deviations
+/// are fractions (0.2 = 20 %).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct UncertaintySpec {
+    /// Relative std of the inverse-analysis τy (–; default 0.20, the paper's ±20 %).
+    pub tau_y_rel_std: f64,
+    /// Relative std of η (–; default 0.20).
+    pub eta_rel_std: f64,
+    /// Relative std of γ̇c (–; default 0.50).
+    pub gamma_c_rel_std: f64,
+    /// Relative std of the model-form part of the settling diameter (–; default 0.30).
+    pub diameter_rel_std: f64,
+    /// One diameter factor for all cases of a sample (true, default) or one per case.
+    pub diameter_common: bool,
+    /// Standard deviation of a spread measurement (mm; default 5, assumed).
+    pub spread_std_mm: f64,
+    /// Mean of the bleeding measurement the settling diameter is calibrated to
+    /// (percent; default 2.5, Case-1, Table 6).
+    pub calibration_bleeding_percent: f64,
+    /// Its standard deviation (percent; default 0.3, Table 6).
+    pub calibration_bleeding_std_percent: f64,
+    /// Exponent k of Br ∝ D^k of the calibration case (–; default 2; set it with
+    /// [`bleeding_diameter_exponent`]).
+    pub diameter_exponent: f64,
+    /// Mean temperature (°C; default 20).
+    pub temperature_mean_c: f64,
+    /// Standard deviation of the temperature (°C; default 2).
+    pub temperature_std_c: f64,
+    /// The Arrhenius law (default: Freiesleben Hansen & Pedersen, T_ref 20 °C).
+    pub arrhenius: Arrhenius,
+    /// Workability threshold on the spread (mm; default 180).
+    pub threshold_mm: f64,
+    /// Age at placement for the spread output (min; default 0).
+    pub placement_age_min: f64,
+    /// Horizon of the working-time search (min; default 1440).
+    pub horizon_min: f64,
+}
+
+impl Default for UncertaintySpec {
+    fn default() -> Self {
+        Self {
+            tau_y_rel_std: 0.20,
+            eta_rel_std: 0.20,
+            gamma_c_rel_std: 0.50,
+            diameter_rel_std: 0.30,
+            diameter_common: true,
+            spread_std_mm: 5.0,
+            calibration_bleeding_percent: 2.5,
+            calibration_bleeding_std_percent: 0.3,
+            diameter_exponent: 2.0,
+            temperature_mean_c: 20.0,
+            temperature_std_c: 2.0,
+            arrhenius: Arrhenius::default(),
+            threshold_mm: 180.0,
+            placement_age_min: 0.0,
+            horizon_min: 1440.0,
+        }
+    }
+}
+
+impl UncertaintySpec {
+    /// Check every range; the message names the field.
+    pub fn validate(&self) -> Result<(), UncertaintyError> {
+        let rel = [
+            ("tau_y_rel_std", self.tau_y_rel_std),
+            ("eta_rel_std", self.eta_rel_std),
+            ("gamma_c_rel_std", self.gamma_c_rel_std),
+            ("diameter_rel_std", self.diameter_rel_std),
+        ];
+        for (f, v) in rel {
+            if !(v.is_finite() && (0.0..=2.0).contains(&v)) {
+                return Err(invalid(format!(
+                    "{f} = {v}: must be in [0, 2] (a fraction)"
+                )));
+            }
+        }
+        let nonneg = [
+            ("spread_std_mm", self.spread_std_mm),
+            (
+                "calibration_bleeding_std_percent",
+                self.calibration_bleeding_std_percent,
+            ),
+            ("temperature_std_c", self.temperature_std_c),
+            ("placement_age_min", self.placement_age_min),
+        ];
+        for (f, v) in nonneg {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(format!("{f} = {v}: must be finite and >= 0")));
+            }
+        }
+        if !(self.calibration_bleeding_percent > 0.0 && self.calibration_bleeding_percent < 100.0) {
+            return Err(invalid(format!(
+                "calibration_bleeding_percent = {}: must be in (0, 100)",
+                self.calibration_bleeding_percent
+            )));
+        }
+        if !(self.diameter_exponent > 0.0 && self.diameter_exponent.is_finite()) {
+            return Err(invalid(format!(
+                "diameter_exponent = {}: must be > 0",
+                self.diameter_exponent
+            )));
+        }
+        check_temperature_c("mean temperature", self.temperature_mean_c)?;
+        self.arrhenius.activation.validate()?;
+        if !(self.threshold_mm > 0.0 && self.threshold_mm.is_finite()) {
+            return Err(invalid(format!(
+                "threshold_mm = {}: must be > 0",
+                self.threshold_mm
+            )));
+        }
+        if !(self.horizon_min > self.placement_age_min && self.horizon_min.is_finite()) {
+            return Err(invalid(format!(
+                "horizon_min = {}: must be finite and after the placement age",
+                self.horizon_min
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// A standard normal variate (Box–Muller, one of the pair; two uniform draws).
+fn normal(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.gen::<f64>(); // (0, 1]
+    let u2: f64 = rng.gen::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}
+
+/// Log-normal factor with mean 1 and relative standard deviation `rel_std` for the
+/// standard normal variate `z`.
+pub fn lognormal_factor(rel_std: f64, z: f64) -> f64 {
+    if rel_std == 0.0 {
+        return 1.0;
+    }
+    let s2 = (1.0 + rel_std * rel_std).ln();
+    (s2.sqrt() * z - 0.5 * s2).exp()
+}
+
+/// The RNG of sample `index` for `seed`: ChaCha8 seeded from `seed`, stream `index`.
+pub fn sample_rng(seed: u64, index: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(index);
+    rng
+}
+
+/// The inputs of one case in one sample.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CaseInputs {
+    /// Total factor on τy (inverse-analysis × spread-scatter) (–).
+    pub tau_y_factor: f64,
+    /// Factor on η (–).
+    pub eta_factor: f64,
+    /// Factor on γ̇c (–).
+    pub gamma_c_factor: f64,
+    /// Settling diameter (m).
+    pub settling_diameter_m: f64,
+}
+
+/// The outputs of one case in one sample.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CaseSample {
+    /// The sampled inputs.
+    pub inputs: CaseInputs,
+    /// 24 h bleeding of the 1-D model (percent).
+    pub bleeding_percent: f64,
+    /// Working time (min); None if the spread stays above the threshold to the horizon.
+    pub working_time_min: Option<f64>,
+    /// Analytic spread at the placement age (mm).
+    pub spread_at_placement_mm: f64,
+}
+
+/// One Monte Carlo sample.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SampleResult {
+    /// Sample index.
+    pub index: u64,
+    /// Temperature (°C).
+    pub temperature_c: f64,
+    /// The sampled calibration bleeding (percent).
+    pub calibration_bleeding_percent: f64,
+    /// One entry per case, in the order of the cases.
+    pub cases: Vec<CaseSample>,
+}
+
+/// Draw the inputs of sample `index`: temperature (°C), calibration bleeding (percent)
+/// and one [`CaseInputs`] per case. Always the same number of draws in the same order.
+pub fn sample_inputs(
+    cases: &[CaseModel],
+    spec: &UncertaintySpec,
+    seed: u64,
+    index: u64,
+) -> (f64, f64, Vec<CaseInputs>) {
+    let mut rng = sample_rng(seed, index);
+    let t = (spec.temperature_mean_c + spec.temperature_std_c * normal(&mut rng))
+        .clamp(MIN_TEMPERATURE_C, MAX_TEMPERATURE_C);
+    let cal = (spec.calibration_bleeding_percent
+        + spec.calibration_bleeding_std_percent * normal(&mut rng))
+    .max(0.02 * spec.calibration_bleeding_percent);
+    let cal_factor = (cal / spec.calibration_bleeding_percent).powf(1.0 / spec.diameter_exponent);
+    let d_common = lognormal_factor(spec.diameter_rel_std, normal(&mut rng));
+    let inputs = cases
+        .iter()
+        .map(|c| {
+            let z_tau = normal(&mut rng);
+            let z_spread = normal(&mut rng);
+            let z_eta = normal(&mut rng);
+            let z_gc = normal(&mut rng);
+            let z_d = normal(&mut rng);
+            let eps = (spec.spread_std_mm * z_spread / c.reference_spread_mm).max(-0.5);
+            let d_factor = if spec.diameter_common {
+                d_common
+            } else {
+                lognormal_factor(spec.diameter_rel_std, z_d)
+            };
+            CaseInputs {
+                tau_y_factor: lognormal_factor(spec.tau_y_rel_std, z_tau) * (1.0 + eps).powi(-5),
+                eta_factor: lognormal_factor(spec.eta_rel_std, z_eta),
+                gamma_c_factor: lognormal_factor(spec.gamma_c_rel_std, z_gc),
+                settling_diameter_m: c.bleed.settling_diameter_m * cal_factor * d_factor,
+            }
+        })
+        .collect();
+    (t, cal, inputs)
+}
+
+/// Evaluate one case with given inputs at temperature `temperature_c` (°C).
+pub fn evaluate_case(
+    case: &CaseModel,
+    inputs: &CaseInputs,
+    temperature_c: f64,
+    spec: &UncertaintySpec,
+) -> Result<CaseSample, UncertaintyError> {
+    let clock = EquivalentAge::constant(spec.arrhenius, temperature_c)?;
+    let scaled = Scaled {
+        inner: &case.source,
+        tau_y: inputs.tau_y_factor,
+        eta: inputs.eta_factor,
+        gamma_c: inputs.gamma_c_factor,
+    };
+    let src = AtTemperature::new(&scaled, clock.clone());
+    let params = Bleed1dParams {
+        settling_diameter_m: inputs.settling_diameter_m,
+        ..case.bleed.clone()
+    };
+    let bleeding_percent = bleeding_fast(&params, &src)?;
+    let working_time_min = working_time_min(
+        &scaled,
+        &clock,
+        case.density_kg_m3,
+        spec.threshold_mm,
+        spec.horizon_min,
+    );
+    let ty = src.params_at(spec.placement_age_min * 60.0).yield_stress_pa;
+    Ok(CaseSample {
+        inputs: *inputs,
+        bleeding_percent,
+        working_time_min,
+        spread_at_placement_mm: analytic_spread_mm(case.density_kg_m3, ty),
+    })
+}
+
+/// A finished Monte Carlo run.
+#[derive(Clone, Debug, Serialize)]
+pub struct MonteCarloRun {
+    /// The samples, in index order.
+    pub samples: Vec<SampleResult>,
+    /// The seed.
+    pub seed: u64,
+    /// Wall-clock time of the sampling and evaluation (s).
+    pub wall_time_s: f64,
+}
+
+/// Run `n` samples with `seed` over `cases` (rayon map over the samples of the current
+/// thread pool; the result does not depend on its size).
+pub fn run_monte_carlo(
+    cases: &[CaseModel],
+    spec: &UncertaintySpec,
+    n: u64,
+    seed: u64,
+) -> Result<MonteCarloRun, UncertaintyError> {
+    spec.validate()?;
+    if n == 0 {
+        return Err(invalid("samples = 0: need at least 1"));
+    }
+    if cases.is_empty() {
+        return Err(invalid("no cases to sample"));
+    }
+    let start = Instant::now();
+    let results: Vec<Result<SampleResult, UncertaintyError>> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let (t, cal, inputs) = sample_inputs(cases, spec, seed, i);
+            let cs = cases
+                .iter()
+                .zip(&inputs)
+                .map(|(c, inp)| evaluate_case(c, inp, t, spec))
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(SampleResult {
+                index: i,
+                temperature_c: t,
+                calibration_bleeding_percent: cal,
+                cases: cs,
+            })
+        })
+        .collect();
+    let mut samples = Vec::with_capacity(results.len());
+    for r in results {
+        samples.push(r?);
+    }
+    Ok(MonteCarloRun {
+        samples,
+        seed,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// A probability estimate with its Monte Carlo standard error sqrt(p(1 − p)/N).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Probability {
+    /// Estimate (–).
+    pub p: f64,
+    /// Standard error (–).
+    pub stderr: f64,
+    /// Samples for which the event holds.
+    pub count: u64,
+    /// Samples.
+    pub n: u64,
+}
+
+/// Fraction of `events` that are true, with its standard error.
+pub fn probability(events: impl IntoIterator<Item = bool>) -> Probability {
+    let (mut count, mut n) = (0u64, 0u64);
+    for e in events {
+        n += 1;
+        count += u64::from(e);
+    }
+    let p = if n > 0 {
+        count as f64 / n as f64
+    } else {
+        f64::NAN
+    };
+    Probability {
+        p,
+        stderr: (p * (1.0 - p) / n as f64).sqrt(),
+        count,
+        n,
+    }
+}
+
+/// Summary statistics of a sample (sequential, index-order sums).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Stats {
+    /// Number of values.
+    pub n: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation (n − 1).
+    pub std: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Percentiles (percent level, value), linear interpolation between order
+    /// statistics: 2.5, 5, 25, 50, 75, 95, 97.5.
+    pub percentiles: Vec<(f64, f64)>,
+}
+
+/// The percentile levels of [`Stats`] (percent).
+pub const PERCENTILE_LEVELS: [f64; 7] = [2.5, 5.0, 25.0, 50.0, 75.0, 95.0, 97.5];
+
+/// Percentile `q` (percent) of sorted values (linear interpolation, "type 7").
+pub fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let h = (sorted.len() - 1) as f64 * q / 100.0;
+    let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+/// Statistics of `values` (non-finite values are kept at their place in the order:
+/// +∞ sorts last).
+pub fn stats(values: &[f64]) -> Stats {
+    let n = values.len();
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let mean = values.iter().sum::<f64>() / n as f64;
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n.max(2) - 1) as f64;
+    Stats {
+        n,
+        mean,
+        std: var.sqrt(),
+        min: sorted.first().copied().unwrap_or(f64::NAN),
+        max: sorted.last().copied().unwrap_or(f64::NAN),
+        percentiles: PERCENTILE_LEVELS
+            .iter()
+            .map(|&q| (q, percentile(&sorted, q)))
+            .collect(),
+    }
+}
+
+impl MonteCarloRun {
+    /// Bleeding (percent) of case `k` over the samples.
+    pub fn bleeding(&self, k: usize) -> Vec<f64> {
+        self.samples
+            .iter()
+            .map(|s| s.cases[k].bleeding_percent)
+            .collect()
+    }
+
+    /// Working time (min) of case `k`; +∞ where it is beyond the horizon.
+    pub fn working_time(&self, k: usize) -> Vec<f64> {
+        self.samples
+            .iter()
+            .map(|s| s.cases[k].working_time_min.unwrap_or(f64::INFINITY))
+            .collect()
+    }
+
+    /// Spread at placement (mm) of case `k`.
+    pub fn spread(&self, k: usize) -> Vec<f64> {
+        self.samples
+            .iter()
+            .map(|s| s.cases[k].spread_at_placement_mm)
+            .collect()
+    }
+
+    /// P(case `b` bleeds less than case `a`).
+    pub fn p_bleeds_less(&self, a: usize, b: usize) -> Probability {
+        probability(
+            self.samples
+                .iter()
+                .map(|s| s.cases[b].bleeding_percent < s.cases[a].bleeding_percent),
+        )
+    }
+
+    /// P(case `b` stays workable longer than case `a`) (a working time beyond the
+    /// horizon counts as longer than any finite one; two beyond it tie).
+    pub fn p_works_longer(&self, a: usize, b: usize) -> Probability {
+        let wa = self.working_time(a);
+        let wb = self.working_time(b);
+        probability(wa.iter().zip(&wb).map(|(x, y)| y > x))
+    }
+}
+
+/// Standard normal cumulative distribution Φ(x) (Abramowitz & Stegun 7.1.26 for erf,
+/// absolute error < 1.5e-7).
+pub fn normal_cdf(x: f64) -> f64 {
+    let z = x.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * z);
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let erf = 1.0 - poly * (-z * z).exp();
+    if x >= 0.0 {
+        0.5 * (1.0 + erf)
+    } else {
+        0.5 * (1.0 - erf)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bleed1d::{paper_source, run, ViscosityHistory};
+
+    fn cases(cells: usize) -> Vec<CaseModel> {
+        vec![
+            CaseModel::paper("Case-1", cells).unwrap(),
+            CaseModel::paper("Case-2", cells).unwrap(),
+        ]
+    }
+
+    #[test]
+    fn fast_bleeding_equals_full_run_and_extension_keeps_table8() {
+        for c in cases(250) {
+            let fast = bleeding_fast(&c.bleed, &c.source).unwrap();
+            let full = run(&c.bleed, &c.source).unwrap().bleeding_rate_percent;
+            assert!((fast - full).abs() < 1e-12, "{}: {fast} vs {full}", c.name);
+            // The KWW continuation beyond 60 min does not change the base case: both
+            // cases are arrested before 60 min.
+            let t8 = paper_source(&c.name, ViscosityHistory::TimeDependent).unwrap();
+            let held = run(&c.bleed, t8.as_ref()).unwrap().bleeding_rate_percent;
+            assert!((fast - held).abs() < 1e-12, "{}: {fast} vs {held}", c.name);
+        }
+    }
+
+    #[test]
+    fn analytic_flow_round_trip_and_working_time() {
+        let t = analytic_yield_stress_pa(1191.0, 245.0);
+        assert!((t - 12.2).abs() < 0.1, "{t}");
+        assert!((analytic_spread_mm(1191.0, t) - 245.0).abs() < 1e-9);
+        let c = cases(125);
+        let clock = EquivalentAge::constant(Arrhenius::default(), 20.0).unwrap();
+        let w1 = working_time_min(&c[0].source, &clock, c[0].density_kg_m3, 180.0, 1440.0).unwrap();
+        let w2 = working_time_min(&c[1].source, &clock, c[1].density_kg_m3, 180.0, 1440.0).unwrap();
+        assert!(w2 < w1, "{w1} {w2}");
+        // At the working time the spread is at the threshold.
+        let ty = c[1].source.params_at(w2 * 60.0).yield_stress_pa;
+        assert!((analytic_spread_mm(c[1].density_kg_m3, ty) - 180.0).abs() < 0.01);
+        // Warmer: shorter working time, exactly 1/a(T) at constant T.
+        let warm = EquivalentAge::constant(Arrhenius::default(), 30.0).unwrap();
+        let w2w = working_time_min(&c[1].source, &warm, c[1].density_kg_m3, 180.0, 1440.0).unwrap();
+        let f = warm.constant_factor().unwrap();
+        assert!((w2w - w2 / f).abs() < 1e-4, "{w2w} vs {}", w2 / f);
+    }
+
+    #[test]
+    fn monte_carlo_reproducible_and_thread_count_independent() {
+        let c = cases(125);
+        let spec = UncertaintySpec::default();
+        let pool = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+        };
+        let one = pool(1).install(|| run_monte_carlo(&c, &spec, 64, 7).unwrap());
+        let two = pool(2).install(|| run_monte_carlo(&c, &spec, 64, 7).unwrap());
+        assert_eq!(one.samples, two.samples);
+        let again = pool(2).install(|| run_monte_carlo(&c, &spec, 64, 7).unwrap());
+        assert_eq!(again.samples, one.samples);
+        let other = pool(2).install(|| run_monte_carlo(&c, &spec, 64, 8).unwrap());
+        assert_ne!(other.samples, one.samples);
+        // A sample does not depend on how many samples are drawn.
+        let short = pool(2).install(|| run_monte_carlo(&c, &spec, 10, 7).unwrap());
+        assert_eq!(short.samples[..], one.samples[..10]);
+        let p = one.p_bleeds_less(0, 1);
+        assert_eq!(p.n, 64);
+        assert!((p.stderr - (p.p * (1.0 - p.p) / 64.0).sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn sampler_moments() {
+        // Log-normal factors: mean 1, relative std as specified.
+        let mut rng = sample_rng(1, 0);
+        let zs: Vec<f64> = (0..200_000).map(|_| normal(&mut rng)).collect();
+        let s = stats(&zs);
+        assert!(s.mean.abs() < 0.01 && (s.std - 1.0).abs() < 0.01, "{s:?}");
+        let f: Vec<f64> = zs.iter().map(|&z| lognormal_factor(0.2, z)).collect();
+        let sf = stats(&f);
+        assert!(
+            (sf.mean - 1.0).abs() < 0.005 && (sf.std - 0.2).abs() < 0.005,
+            "{sf:?}"
+        );
+        assert!((normal_cdf(1.96) - 0.975).abs() < 1e-4);
+        assert!((normal_cdf(-1.0) - 0.158_655).abs() < 1e-6);
+        assert_eq!(percentile(&[1.0, 2.0, 3.0, 4.0], 50.0), 2.5);
+    }
+
+    #[test]
+    fn bad_specs_are_refused() {
+        let c = cases(125);
+        let bad = UncertaintySpec {
+            temperature_mean_c: 65.0,
+            ..Default::default()
+        };
+        assert!(matches!(
+            run_monte_carlo(&c, &bad, 4, 1),
+            Err(UncertaintyError::Temperature(_))
+        ));
+        let bad = UncertaintySpec {
+            tau_y_rel_std: -0.1,
+            ..Default::default()
+        };
+        assert!(run_monte_carlo(&c, &bad, 4, 1).is_err());
+        assert!(run_monte_carlo(&c, &UncertaintySpec::default(), 0, 1).is_err());
+        assert!(run_monte_carlo(&[], &UncertaintySpec::default(), 4, 1).is_err());
+    }
+}

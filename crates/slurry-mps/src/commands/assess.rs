@@ -678,7 +678,7 @@ pub fn run_assess(a: AssessArgs) -> Result<()> {
     if let Some(o) = out {
         std::fs::create_dir_all(o)?;
         write_summary(out, &v)?;
-        let mut r = Report::new(format!("Screening of mix `{name}`"));
+        let mut r = Report::new(format!("Screening of mix: {name}"));
         r.paragraph(format!(
             "Produced by `slurry-mps assess {}` at **{} °C**. Yield stress from each measured spread by the \
              analytic Roussel–Coussot inversion; working time = first age at which the analytic spread falls \
@@ -756,11 +756,10 @@ pub fn run_assess(a: AssessArgs) -> Result<()> {
             a.temperature, case.density_kg_m3
         );
         println!(
-            "  spread at {} min {spread_place:.1} mm ({}), bleeding {bleeding:.2} % ({}), working time {}",
+            "  spread at {} min {spread_place:.1} mm ({}), bleeding {bleeding:.2} % ({}), working time {wt_text} min",
             crit.placement_age_min,
             if spread_ok { "ok" } else { "too small" },
             if bleed_ok { "ok" } else { "too high" },
-            format!("{wt_text} min")
         );
         if let Some(p) = mc["p_pass"]["p"].as_f64() {
             println!("  P(pass) = {p:.3} over {} samples", a.samples);

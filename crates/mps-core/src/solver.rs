@@ -387,7 +387,9 @@ impl<const D: usize> Simulation<D> {
             }
         };
         let corr = match self.params.gradient.kind {
-            GradientKind::Corrected => Some(operators::correction_matrices_for(&st, not_dummy, is_fluid)),
+            GradientKind::Corrected => {
+                Some(operators::correction_matrices_for(&st, not_dummy, is_fluid))
+            }
             GradientKind::Standard => None,
         };
         let grad = operators::gradient(&st, pr, corr.as_deref(), not_dummy, reference, is_fluid);

@@ -163,3 +163,14 @@ fn reproduce_help_lists_its_options() {
         assert!(s.contains(opt), "help lacks {opt}:\n{s}");
     }
 }
+
+#[test]
+fn reproduce_refuses_an_impossible_temperature() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_slurry-mps"))
+        .args(["reproduce", "--temperature", "99", "--quiet", "--out"])
+        .arg(std::env::temp_dir().join(format!("slurry-repro-temp-{}", std::process::id())))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("temperature"));
+}

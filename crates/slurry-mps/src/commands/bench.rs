@@ -126,7 +126,11 @@ fn flow_case(name: &str, full: bool, quiet: bool) -> Result<Value> {
     use slurry::flow_test::{run_flow, FlowTestConfig, Symmetry};
     let cfg = FlowTestConfig {
         rheology: slurry::rheology::RheologyParams::bingham(15.0, 1.0, 0.05),
-        symmetry: if full { Symmetry::Full } else { Symmetry::Quarter },
+        symmetry: if full {
+            Symmetry::Full
+        } else {
+            Symmetry::Quarter
+        },
         ..Default::default()
     };
     let params = SolverParams {
@@ -134,12 +138,9 @@ fn flow_case(name: &str, full: bool, quiet: bool) -> Result<Value> {
         ..Default::default()
     };
     let pb = crate::common::progress(quiet, name);
-    let out = run_flow::<3>(
-        &cfg,
-        &params,
-        &Default::default(),
-        &mut |f| pb.set_position((f * 1000.0) as u64),
-    )?;
+    let out = run_flow::<3>(&cfg, &params, &Default::default(), &mut |f| {
+        pb.set_position((f * 1000.0) as u64)
+    })?;
     pb.finish_and_clear();
     let stats = &out.stats;
     let n = out.setup.fluid_particles + out.setup.wall_particles;

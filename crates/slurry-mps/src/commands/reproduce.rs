@@ -61,6 +61,11 @@ pub struct ReproduceArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Site temperature (°C, −10 to 60; default 20, the paper's). Changes the working time
+    /// through the Arrhenius equivalent age (E_a 33.5 kJ/mol, docs/engineering-answers.md);
+    /// the flow and bleeding runs stay at the paper's 20 °C.
+    #[arg(long, value_name = "C")]
+    temperature: Option<f64>,
 }
 
 /// Resolution of the study.
@@ -96,6 +101,11 @@ fn stage(pb: &ProgressBar, pos: u64, msg: &str) {
 pub fn run(a: ReproduceArgs) -> Result<()> {
     let t0 = Instant::now();
     let paper_fidelity = a.fidelity == Some(Fidelity::Paper);
+    let site_temperature_c = a.temperature.unwrap_or(20.0);
+    let site_clock = slurry::temperature::EquivalentAge::constant(
+        slurry::temperature::Arrhenius::default(),
+        site_temperature_c,
+    )?;
     let _ = a.quick; // the default
     let (l0_mm, coarse_mm) = if paper_fidelity {
         (2.0, Some(6.0))
@@ -676,11 +686,19 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         let w8 = working_time(|t| law8.spread_mm(t), &wopts);
         let wm =
             SpreadCurve::new(ages.clone(), spreads.clone())?.working_time(DEFAULT_THRESHOLD_MM);
-        wt_json.insert(c.clone(), json!(w8.as_ref().ok().map(|w| w.age_min)));
+        // At the site temperature the rheology ages on equivalent age: the working time is
+        // the real age at which the equivalent age reaches the 20 °C working time.
+        let w_site = w8
+            .as_ref()
+            .ok()
+            .map(|w| slurry::temperature::working_time_at_min(w.age_min, &site_clock));
+        wt_json.insert(c.clone(), json!(w_site));
         wt_detail.insert(
             c.clone(),
             json!({
                 "eq8_fit_min": w8.as_ref().ok().map(|w| w.age_min),
+                "at_site_temperature_min": w_site,
+                "site_temperature_c": site_temperature_c,
                 "eq8_fit_reason": w8.as_ref().err().map(|e| e.to_string()),
                 "measured_piecewise_linear_min": wm.as_ref().ok().map(|w| w.age_min),
                 "measured_reason": wm.as_ref().err().map(|e| e.to_string()),
@@ -723,8 +741,16 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
 
     // ---- 5. Working time ----
     rep.heading(2, "5. Working time (spread ≥ 180 mm)");
-    let mut wt_t = Table::new(["case", "Eq. 8 fit min", "measured points min", "paper"]).align([
+    let mut wt_t = Table::new([
+        "case",
+        "Eq. 8 fit min (20 °C)",
+        "at site temperature min",
+        "measured points min",
+        "paper",
+    ])
+    .align([
         Align::Left,
+        Align::Right,
         Align::Right,
         Align::Right,
         Align::Left,
@@ -734,6 +760,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         wt_t = wt_t.row([
             c.clone(),
             opt(d["eq8_fit_min"].as_f64(), f1),
+            opt(d["at_site_temperature_min"].as_f64(), f1),
             opt(d["measured_piecewise_linear_min"].as_f64(), f1),
             if c == "Case-2" {
                 "about 50 min".into()
@@ -748,6 +775,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
          180 mm within the data (measured) or the search horizon (24 h, fit).",
     );
     summary.insert("working_time_min".into(), Value::Object(wt_json));
+    summary.insert("site_temperature_c".into(), json!(site_temperature_c));
     summary.insert("working_time".into(), Value::Object(wt_detail));
 
     // ---- 6. Bleeding ----

@@ -802,6 +802,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         LineChart::new("Fig. 12: water volume fraction over the height after 24 h (1-D model)")
             .axes("water volume fraction (–)", "height (mm)");
     let mut bleed_ok = true;
+    let mut fig11: Vec<(String, String)> = Vec::new();
     for c in &cases {
         let meas = p.bleeding_measurement(c);
         let sim = p.bleeding_simulated.iter().find(|s| &s.case == c);
@@ -866,10 +867,35 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
                     ..Default::default()
                 };
                 run_bleed::<2>(&cfg, &prm, &BleedRunOptions::default(), &mut |_, _| {})
-                    .map(|(o, _)| o)
             });
             match mps {
-                Ok(o) => {
+                Ok((o, bsim)) => {
+                    // Fig. 11: particle distribution after 24 h, by phase.
+                    let p = &bsim.particles;
+                    let mut by_phase: [Vec<(f64, f64)>; 3] = Default::default();
+                    for i in 0..p.len() {
+                        if p.kind[i] == Kind::Fluid && (p.phase[i] as usize) < 3 {
+                            by_phase[p.phase[i] as usize]
+                                .push((p.pos[i][0] * 1e3, p.pos[i][1] * 1e3));
+                        }
+                    }
+                    let [water, cement, bentonite] = by_phase;
+                    let stem = format!(
+                        "figures/fig11_bleeding_particles_{}_{}",
+                        c.to_lowercase(),
+                        h.name()
+                    );
+                    ScatterMap::new(format!(
+                        "Fig. 11: {c}, {} viscosity, particles after 24 h (MPS 2-D, {} mm)",
+                        h.name(),
+                        bl0 * 1e3
+                    ))
+                    .axes("x (mm)", "height (mm)")
+                    .category("water", water)
+                    .category("cement", cement)
+                    .category("bentonite", bentonite)
+                    .render(dir.join(&stem))?;
+                    fig11.push((stem, format!("{c}, {} viscosity", h.name())));
                     let br = o.result.bleeding_percent;
                     bl_t = bl_t.row([
                         c.clone(),
@@ -954,8 +980,21 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
          construction; every other row is a prediction. The MPS bleeding model uses the same \
          drift law and constant without a calibration of its own; it is not validated yet \
          (docs/bleeding-mps.md: its constant-viscosity runs saturate at about 33 % and its \
-         time-dependent runs are quantised by the bin height), so read its rows as work in \
-         progress. Fig. 11 (bleeding particle distributions) is not produced.",
+         time-dependent runs are quantised by the bin height), so read its rows and Fig. 11 \
+         as work in progress.",
+    );
+    for (stem, what) in &fig11 {
+        rep.figure(
+            stem,
+            &format!(
+                "Fig. 11: bleeding particle distribution after 24 h, MPS model, {what} \
+                 (water, cement, bentonite particles)"
+            ),
+        );
+    }
+    summary.insert(
+        "bleeding_figures".into(),
+        json!(fig11.iter().map(|(s, _)| s).collect::<Vec<_>>()),
     );
     summary.insert("bleeding".into(), json!(bl_json));
 

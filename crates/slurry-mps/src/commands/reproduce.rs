@@ -986,7 +986,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     for (stem, what) in &fig11 {
         rep.figure(
             stem,
-            &format!(
+            format!(
                 "Fig. 11: bleeding particle distribution after 24 h, MPS model, {what} \
                  (water, cement, bentonite particles)"
             ),

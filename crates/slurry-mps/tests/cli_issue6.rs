@@ -365,3 +365,49 @@ fn bad_inputs_are_refused() {
     .unwrap();
     fails_with(&["assess", s(&unknown)], "colour");
 }
+
+#[test]
+fn temperature_options_on_bleed_and_invert_are_checked() {
+    let bin = env!("CARGO_BIN_EXE_slurry-mps");
+    for args in [
+        &[
+            "bleed",
+            "--temperature",
+            "99",
+            "--particle-size",
+            "5",
+            "--quiet",
+        ][..],
+        &["invert", "--temperature=-20", "--case", "Case-1", "--quiet"][..],
+    ] {
+        let out = std::process::Command::new(bin).args(args).output().unwrap();
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("temperature"), "{args:?}: {err}");
+    }
+    // A valid temperature on the MPS bleeding test runs and is reported.
+    let d = std::env::temp_dir().join(format!("slurry-bleed-temp-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let out = std::process::Command::new(bin)
+        .args([
+            "bleed",
+            "--temperature",
+            "10",
+            "--particle-size",
+            "5",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["temperature_c"], 10.0);
+    let _ = std::fs::remove_dir_all(&d);
+}

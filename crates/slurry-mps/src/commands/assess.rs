@@ -678,6 +678,36 @@ pub fn run_assess(a: AssessArgs) -> Result<()> {
     if let Some(o) = out {
         std::fs::create_dir_all(o)?;
         write_summary(out, &v)?;
+        // The measured spreads and the yield stress inverted from each.
+        let rows: Vec<Vec<f64>> = v["inverted_rheology"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .map(|r| {
+                        [
+                            "age_min",
+                            "spread_mm",
+                            "yield_stress_pa",
+                            "plastic_viscosity_pa_s",
+                        ]
+                        .iter()
+                        .map(|k| r[*k].as_f64().unwrap_or(f64::NAN))
+                        .collect()
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        write_csv(
+            out,
+            "inverted_rheology.csv",
+            &[
+                "age_min",
+                "spread_mm",
+                "yield_stress_pa",
+                "plastic_viscosity_pa_s",
+            ],
+            &rows,
+        )?;
         let mut r = Report::new(format!("Screening of mix: {name}"));
         r.paragraph(format!(
             "Produced by `slurry-mps assess {}` at **{} °C**. Yield stress from each measured spread by the \

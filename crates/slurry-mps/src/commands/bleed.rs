@@ -47,6 +47,10 @@ enum DensityArg {
 /// Arguments of `bleed`.
 #[derive(Args)]
 pub struct BleedArgs {
+    /// Site temperature (°C, −10 to 60; default 20, the paper's): the rheology ages on
+    /// the Arrhenius equivalent age (E_a 33.5 kJ/mol).
+    #[arg(long, value_name = "C")]
+    temperature: Option<f64>,
     /// Paper case (Case-1 or Case-2): its mix fractions (Table 3 convention) and its
     /// Table 8 rheology.
     #[arg(long, default_value = "Case-1", value_name = "NAME")]
@@ -113,6 +117,9 @@ fn configure(
     };
     if let Some(s) = a.time_scale {
         c.time_scale = s;
+    }
+    if let Some(t) = a.temperature {
+        c.temperature_c = Some(t);
     }
     if let Some(s) = a.seed {
         c.seed = s;
@@ -224,6 +231,7 @@ fn one<const D: usize>(
         "settling_diameter_provenance": "the 1-D model's calibrated floc diameter (bleed1d::CALIBRATED_SETTLING_DIAMETER_M), not recalibrated on the MPS model unless overridden",
         "drift": cfg.drift().describe(),
         "seed": cfg.seed,
+        "temperature_c": cfg.temperature_c.unwrap_or(20.0),
         "parameters": serde_json::to_value(cfg)?,
     });
     merge(&mut v, stats_json(&o.stats, sim.particles.len(), sim.step));

@@ -67,6 +67,11 @@ pub struct InvertArgs {
     /// .slurry-cache/). A repeated call with the same settings runs no simulation.
     #[arg(long, value_name = "DIR")]
     cache: Option<PathBuf>,
+    /// Temperature at which the spreads were measured (°C, −10 to 60; default 20). The
+    /// ages are converted to Arrhenius equivalent ages at 20 °C (E_a 33.5 kJ/mol) and the
+    /// results are reported on that age scale.
+    #[arg(long, value_name = "C")]
+    temperature: Option<f64>,
     /// Output directory: summary.json, forward_runs.csv, table8.csv, figures/.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -616,6 +621,15 @@ pub fn run(a: InvertArgs) -> Result<()> {
             "paper: spreads of Section 4.1, stoppage time 0.35 s (Table 5: 0.3-0.4 s)".into(),
         ),
     };
+    // Measurements taken at a site temperature: the ages become Arrhenius equivalent ages
+    // at 20 °C (the reference of Table 8 and of the ageing fits); the inversion itself
+    // (spread -> τy, stop time -> η) does not depend on the age.
+    let mut targets = targets;
+    if let Some(t) = a.temperature {
+        for tg in targets.iter_mut() {
+            tg.age_min = slurry::temperature::equivalent_age_min(tg.age_min, t)?;
+        }
+    }
     let options = InverseOptions {
         spread_tol_rel: a.spread_tol_percent / 100.0,
         stop_tol_s: a.stop_tol_s,
@@ -663,6 +677,8 @@ pub fn run(a: InvertArgs) -> Result<()> {
         .context("writing table8.csv")?;
         let summary = json!({
             "source": source,
+            "measurement_temperature_c": a.temperature.unwrap_or(20.0),
+            "ages_are_equivalent_at_20c": a.temperature.is_some(),
             "particle_size_mm": a.particle_size,
             "coarse_particle_size_mm": a.coarse_particle_size,
             "spread_tol_percent": a.spread_tol_percent,

@@ -100,6 +100,10 @@ pub struct BleedTestConfig {
     pub rheology_override: Option<RheologyParams>,
     /// Viscosity law of the mixture (default `bi-viscosity`, the paper's).
     pub law: ViscosityLaw,
+    /// Site temperature (°C, −10 to 60; default none = the paper's 20 °C). The rheology,
+    /// measured at 20 °C, then ages on the Arrhenius equivalent age
+    /// ([`crate::temperature::AtTemperature`]).
+    pub temperature_c: Option<f64>,
     /// Column width (m, default 0.05): the width of the 2-D cross-section, the side of
     /// the square 3-D section. The bag is 50 mm in diameter.
     pub column_width_m: f64,
@@ -201,6 +205,7 @@ impl BleedTestConfig {
             history,
             rheology_override: None,
             law: ViscosityLaw::BiViscosity,
+            temperature_c: None,
             column_width_m: bm.column_diameter_m(),
             fill_height_m: bm.fill_height_m(),
             bag_height_m: bm.bag_height_mm * 1e-3,
@@ -362,6 +367,11 @@ impl BleedTestConfig {
                 "must be in [0, 20]",
             ));
         }
+        if let Some(t) = self.temperature_c {
+            if !(-10.0..=60.0).contains(&t) {
+                return Err(bad("temperature_c (°C)", t, "-10 to 60 °C"));
+            }
+        }
         if let Some(r) = &self.rheology_override {
             r.validate()
                 .map_err(|m| bad("rheology_override", r.yield_stress_pa, m))?;
@@ -442,9 +452,23 @@ impl BleedTestConfig {
 
     /// The rheology source: the override, or the case's Table 8 history.
     pub fn source(&self) -> Result<Box<dyn AgeingSource>, BleedTestError> {
-        Ok(match self.rheology_override {
+        let src: Box<dyn AgeingSource> = match self.rheology_override {
             Some(r) => Box::new(ConstantSource(r)),
             None => paper_source(&self.case, self.history)?,
+        };
+        Ok(match self.temperature_c {
+            None => src,
+            Some(t) => {
+                use crate::temperature::{Arrhenius, AtTemperature, EquivalentAge};
+                let clock = EquivalentAge::constant(Arrhenius::default(), t).map_err(|e| {
+                    BleedTestError::Invalid {
+                        field: "temperature_c (°C)",
+                        value: t,
+                        allowed: e.to_string(),
+                    }
+                })?;
+                Box::new(AtTemperature::new(src, clock))
+            }
         })
     }
 }

@@ -9,7 +9,7 @@
 //! flow (γ̇ ≥ γ̇c). The stop rule is [`StopRule`].
 
 use super::config::StopRuleConfig;
-use super::setup::FlowSetup;
+use super::setup::{horizontal_radius, FlowSetup};
 use mps_core::particles::Kind;
 use mps_core::runner::Probe;
 use mps_core::solver::Simulation;
@@ -119,6 +119,11 @@ impl FlowProbe {
 
     /// Measure the current state.
     pub fn measure<const D: usize>(&self, sim: &Simulation<D>) -> Sample {
+        self.measure_with_edge(sim).0
+    }
+
+    /// The sample, and whether slurry on the plate (below 4 l0) is within 2 l0 of its edge.
+    fn measure_with_edge<const D: usize>(&self, sim: &Simulation<D>) -> (Sample, bool) {
         let p = &sim.particles;
         let l0 = sim.consts.l0;
         let n0 = sim.consts.n0;
@@ -127,11 +132,17 @@ impl FlowProbe {
         let mut cells: HashSet<(i64, i64)> = HashSet::new();
         let (mut r_front, mut h_c, mut vmax) = (0.0f64, 0.0f64, 0.0f64);
         let (mut n_fluid, mut n_flow) = (0usize, 0usize);
+        let mut at_edge = false;
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
                 continue;
             }
             n_fluid += 1;
+            let x = &p.pos[i];
+            let r = horizontal_radius(x);
+            if r > self.plate_radius_m - 2.0 * l0 && x[D - 1] < 4.0 * l0 {
+                at_edge = true;
+            }
             if p.shear_rate[i] >= self.critical_shear_rate_per_s {
                 n_flow += 1;
             }
@@ -139,9 +150,7 @@ impl FlowProbe {
             if p.number_density[i] < 0.3 * n0 {
                 continue;
             }
-            let x = &p.pos[i];
             let (a, b) = if D == 3 { (x[0], x[1]) } else { (x[0], 0.0) };
-            let r = (a * a + b * b).sqrt();
             r_front = r_front.max(r);
             if r < 1.5 * l0 {
                 h_c = h_c.max(x[D - 1] + 0.5 * l0);
@@ -175,19 +184,11 @@ impl FlowProbe {
         };
         let mut g_front: f64 = 0.0;
         for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid {
-                let x = &p.pos[i];
-                let r = if D == 3 {
-                    (x[0] * x[0] + x[1] * x[1]).sqrt()
-                } else {
-                    x[0].abs()
-                };
-                if r >= r_front - 2.0 * l0 {
-                    g_front = g_front.max(p.shear_rate[i]);
-                }
+            if p.kind[i] == Kind::Fluid && horizontal_radius(&p.pos[i]) >= r_front - 2.0 * l0 {
+                g_front = g_front.max(p.shear_rate[i]);
             }
         }
-        Sample {
+        let sample = Sample {
             time_s: sim.time_s,
             spread_x_m: sx,
             spread_y_m: sy,
@@ -196,30 +197,16 @@ impl FlowProbe {
             front_shear_rate_per_s: g_front,
             flowing_fraction: n_flow as f64 / n_fluid.max(1) as f64,
             max_speed_m_s: vmax,
-        }
+        };
+        (sample, at_edge)
     }
 
     fn sample<const D: usize>(&mut self, sim: &Simulation<D>) {
         if sim.time_s + 1e-12 < self.next_sample_s {
             return;
         }
-        let s = self.measure(sim);
-        let l0 = sim.consts.l0;
-        // Edge check on the front radius.
-        let p = &sim.particles;
-        for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid {
-                let x = &p.pos[i];
-                let r = if D == 3 {
-                    (x[0] * x[0] + x[1] * x[1]).sqrt()
-                } else {
-                    x[0].abs()
-                };
-                if r > self.plate_radius_m - 2.0 * l0 && x[D - 1] < 4.0 * l0 {
-                    self.reached_plate_edge = true;
-                }
-            }
-        }
+        let (s, at_edge) = self.measure_with_edge(sim);
+        self.reached_plate_edge |= at_edge;
         self.samples.push(s);
         while self.next_sample_s <= sim.time_s + 1e-12 {
             self.next_sample_s += self.rule.config.sample_s;

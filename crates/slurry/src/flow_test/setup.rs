@@ -46,7 +46,8 @@ pub struct FlowSetup {
     pub lift_end_s: f64,
 }
 
-fn horizontal_radius<const D: usize>(x: &[f64; D]) -> f64 {
+/// Distance from the cylinder axis (the last axis) of a point (m).
+pub(crate) fn horizontal_radius<const D: usize>(x: &[f64; D]) -> f64 {
     x[..D - 1].iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 

@@ -150,6 +150,34 @@ pub struct ViscousParams {
     /// of the Roussel–Coussot value at 3 mm, but raises the bi-viscosity Poiseuille error
     /// at μ_y/η = 100 from 1.8 % to 3.7 %.
     pub mirror_shear_rate: bool,
+    /// Incremental projection (default true): the viscous predictor also carries the
+    /// previous step's pressure force −∇pⁿ/ρ, which is taken out again before the PPE, so
+    /// the implicit viscous operator acts only on the part of the forcing that pressure
+    /// does not balance. Without it (false, the classic non-incremental MPS split) the
+    /// predictor diffuses the whole of gravity; when μΔt/(ρ l0²) ≫ 1 (bi-viscosity plugs)
+    /// the walls then carry part of the weight through viscous stress and the pressure
+    /// falls below hydrostatic (measured: half of ρ g h in a resting heap, μ ≈ 200 Pa·s,
+    /// docs/validation.md §7a).
+    pub incremental_pressure: bool,
+    /// Viscosity of the no-slip wall coupling (default `wall-shear`): `particle` uses the
+    /// fluid particle's own μ_i (from its neighbourhood-averaged shear rate);
+    /// `wall-shear` evaluates the rheology at the wall shear rate |u_i − u_w|/d_i for the
+    /// particles next to the wall (d_i < l0; farther ones keep μ_i), so the stress passed
+    /// to the wall is the law's stress at the shear the wall term applies.
+    /// With `particle` a yield-stress layer a few particles thick reads a smoothed γ̇ below
+    /// γ̇c next to the plate, takes the unyielded viscosity there, and the plate carries
+    /// about twice τy (docs/validation.md §7a).
+    pub wall_viscosity: WallViscosityModel,
+}
+
+/// Viscosity of the no-slip wall coupling in the viscous step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallViscosityModel {
+    /// The fluid particle's own viscosity.
+    Particle,
+    /// The rheology at the wall shear rate |u_i − u_w|/d_i.
+    WallShear,
 }
 
 impl Default for ViscousParams {
@@ -160,6 +188,8 @@ impl Default for ViscousParams {
             precond: crate::sparse::Preconditioner::Jacobi,
             laplacian: LaplacianKind::Standard,
             mirror_shear_rate: false,
+            incremental_pressure: true,
+            wall_viscosity: WallViscosityModel::WallShear,
         }
     }
 }

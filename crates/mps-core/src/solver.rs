@@ -22,7 +22,9 @@ use crate::free_surface;
 use crate::grid::{CellGrid, NeighbourList};
 use crate::kernel::LatticeConstants;
 use crate::operators::{self, Stencil, MIN_LEN};
-use crate::params::{GradientKind, GradientReference, SolverParams, WallSlip};
+use crate::params::{
+    GradientKind, GradientReference, SolverParams, WallSlip, WallViscosityModel,
+};
 use crate::particles::{Kind, Particles};
 use crate::ppe::{self, PpeInput};
 use crate::rheology::Rheology;
@@ -187,6 +189,46 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
+    /// Pressure gradient on `st` with the configured model (fluid particles; zero on
+    /// walls and dummies). Dummies do not enter.
+    fn pressure_gradient(&self, st: &Stencil<D>, pressure: &[f64]) -> Vec<Vector<D>> {
+        let kind = &self.particles.kind;
+        let not_dummy = |j: usize| kind[j] != Kind::Dummy;
+        let is_fluid = |i: usize| kind[i] == Kind::Fluid;
+        let pref = self.params.gradient.reference;
+        let reference = |i: usize| match pref {
+            GradientReference::Own => pressure[i],
+            GradientReference::NeighbourMin => {
+                let mut m = pressure[i];
+                st.pairs(i, st.consts.re_nd, |j, _, _| {
+                    if not_dummy(j) {
+                        m = m.min(pressure[j]);
+                    }
+                });
+                m
+            }
+        };
+        let corr = match self.params.gradient.kind {
+            GradientKind::Corrected => Some(operators::correction_matrices_for(
+                st, not_dummy, is_fluid,
+            )),
+            GradientKind::Standard => None,
+        };
+        operators::gradient(st, pressure, corr.as_deref(), not_dummy, reference, is_fluid)
+    }
+
+    /// The pressure force per unit mass −∇p/ρ on `st` (fluid particles).
+    fn pressure_accel(&self, st: &Stencil<D>, pressure: &[f64]) -> Vec<Vector<D>> {
+        let rho = &self.particles.density;
+        let mut a = self.pressure_gradient(st, pressure);
+        for (i, v) in a.iter_mut().enumerate() {
+            for x in v.iter_mut() {
+                *x = if rho[i] > 0.0 { -*x / rho[i] } else { 0.0 };
+            }
+        }
+        a
+    }
+
     /// Advance one step.
     pub fn step(&mut self) -> Result<StepInfo, SimError> {
         let mut tm = StepTimings::default();
@@ -297,7 +339,20 @@ impl<const D: usize> Simulation<D> {
                 }
             })
             .collect();
+        // Incremental projection: the previous pressure force −∇pⁿ/ρ at xⁿ (same
+        // gradient operator as the correction below), given to the viscous predictor and
+        // taken out again after it.
+        let pressure_accel: Option<Vec<Vector<D>>> =
+            (self.params.viscous.incremental_pressure && mu.iter().any(|&m| m > 0.0))
+                .then(|| self.pressure_accel(&st, &p.pressure));
         tm.rest_s += t_ops.elapsed().as_secs_f64();
+
+        // Wall model: the rheology at the wall shear rate.
+        let phase = &p.phase;
+        let wall_shear_mu = move |i: usize, g: f64| rheo.viscosity(g, phase[i], time);
+        let wall_mu: Option<&viscous::WallViscosityFn> = (!newtonian
+            && self.params.viscous.wall_viscosity == WallViscosityModel::WallShear)
+            .then_some(&wall_shear_mu);
 
         // 4. Implicit viscous step with body force at xⁿ → u*.
         let (u_star, vinfo) = viscous::solve(
@@ -308,10 +363,12 @@ impl<const D: usize> Simulation<D> {
                 viscosity: &mu,
                 velocity: &p.vel,
                 gravity: self.gravity,
+                accel: pressure_accel.as_deref(),
                 dt,
                 wall_distance: &p.wall_distance,
                 body: &p.body,
                 body_slip: &self.body_slip,
+                wall_viscosity: wall_mu,
             },
             &self.params.viscous,
         )
@@ -323,6 +380,16 @@ impl<const D: usize> Simulation<D> {
         })?;
         tm.assembly_s += vinfo.assembly_s;
         tm.viscous_s += vinfo.solve_s;
+        let mut u_star = u_star;
+        if let Some(a) = &pressure_accel {
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Fluid {
+                    for k in 0..D {
+                        u_star[i][k] -= dt * a[i][k];
+                    }
+                }
+            }
+        }
 
         // Predictor x* = xⁿ + Δt u* (walls move with their prescribed velocity).
         let t = Instant::now();
@@ -372,27 +439,7 @@ impl<const D: usize> Simulation<D> {
         if self.params.ppe.clamp_negative {
             pressure.iter_mut().for_each(|v| *v = v.max(0.0));
         }
-        let pref = self.params.gradient.reference;
-        let pr = &pressure;
-        let reference = |i: usize| match pref {
-            GradientReference::Own => pr[i],
-            GradientReference::NeighbourMin => {
-                let mut m = pr[i];
-                st.pairs(i, st.consts.re_nd, |j, _, _| {
-                    if p.kind[j] != Kind::Dummy {
-                        m = m.min(pr[j]);
-                    }
-                });
-                m
-            }
-        };
-        let corr = match self.params.gradient.kind {
-            GradientKind::Corrected => {
-                Some(operators::correction_matrices_for(&st, not_dummy, is_fluid))
-            }
-            GradientKind::Standard => None,
-        };
-        let grad = operators::gradient(&st, pr, corr.as_deref(), not_dummy, reference, is_fluid);
+        let grad = self.pressure_gradient(&st, &pressure);
         let mut new_vel = u_star.clone();
         for i in 0..p.len() {
             if p.kind[i] == Kind::Fluid {

@@ -5,7 +5,7 @@
 //!   (ρ_i/Δt) u*_i − Σ_j a_ij μ_ij (u*_j − u*_i) = (ρ_i/Δt) uⁿ_i + ρ_i g
 //!
 //! with a_ij the Laplacian pair coefficient and μ_ij = 2 μ_i μ_j/(μ_i + μ_j) the harmonic
-//! mean (a wall neighbour takes μ_i). Wall and dummy neighbours enter with a mirrored
+//! mean (a wall neighbour takes μ_i, or the wall model's μ at the wall shear rate). Wall and dummy neighbours enter with a mirrored
 //! velocity (no-slip) or are left out (free-slip); the condition is set per wall body, so
 //! a no-slip plate and free-slip symmetry planes can coexist. The mirror (Morris, Fox & Zhu 1997)
 //! extrapolates the fluid velocity linearly through the wall surface so that u = u_wall
@@ -49,6 +49,9 @@ pub struct ViscousInput<'a, const D: usize> {
     pub velocity: &'a [Vector<D>],
     /// Body acceleration (m/s²).
     pub gravity: Vector<D>,
+    /// Optional extra acceleration per particle slot (m/s²), added to the body force of
+    /// fluid particles (the solver passes −∇pⁿ/ρ here for the incremental projection).
+    pub accel: Option<&'a [Vector<D>]>,
     /// Time step (s).
     pub dt: f64,
     /// Wall particles: distance behind the wall surface (m).
@@ -57,6 +60,52 @@ pub struct ViscousInput<'a, const D: usize> {
     pub body: &'a [u16],
     /// Wall condition of each body, indexed by body id.
     pub body_slip: &'a [WallSlip],
+    /// Wall model: the viscosity of the no-slip wall coupling as a function of (particle
+    /// slot, wall shear rate |u_i − u_w|/d_i in 1/s). `None`: the particle's own μ_i.
+    pub wall_viscosity: Option<&'a WallViscosityFn<'a>>,
+}
+
+/// Viscosity (Pa·s) of the wall coupling of fluid particle `i` at wall shear rate `γ̇_w`.
+pub type WallViscosityFn<'a> = dyn Fn(usize, f64) -> f64 + Sync + 'a;
+
+/// Wall shear rate |u_i − u_w|/d_i of each fluid particle against its nearest no-slip
+/// wall particle (the one that sets the gap d_i); 0 without such a neighbour.
+fn wall_shear_rates<const D: usize>(
+    st: &Stencil<D>,
+    input: &ViscousInput<D>,
+    fluid: &[usize],
+    gaps: &[f64],
+    re: f64,
+) -> Vec<f64> {
+    fluid
+        .par_iter()
+        .with_min_len(crate::operators::MIN_LEN)
+        .map(|&i| {
+            if !gaps[i].is_finite() {
+                return 0.0;
+            }
+            let mut best = (f64::INFINITY, usize::MAX);
+            st.pairs(i, re, |j, _, r| {
+                if input.kind[j] != Kind::Fluid
+                    && input.body_slip[input.body[j] as usize] == WallSlip::NoSlip
+                {
+                    let d = r - input.wall_distance[j];
+                    if d < best.0 {
+                        best = (d, j);
+                    }
+                }
+            });
+            if best.1 == usize::MAX {
+                return 0.0;
+            }
+            let (ui, uw) = (input.velocity[i], input.velocity[best.1]);
+            let mut s = 0.0;
+            for k in 0..D {
+                s += (ui[k] - uw[k]) * (ui[k] - uw[k]);
+            }
+            s.sqrt() / gaps[i]
+        })
+        .collect()
 }
 
 /// Distance of each fluid particle to the nearest no-slip wall surface,
@@ -111,9 +160,10 @@ pub fn solve<const D: usize>(
     let mut out: Vec<Vector<D>> = input.velocity.to_vec();
     let fluid: Vec<usize> = (0..n).filter(|&i| input.kind[i] == Kind::Fluid).collect();
     let all_inviscid = fluid.iter().all(|&i| input.viscosity[i] == 0.0);
+    let body_accel = |i: usize, k: usize| input.gravity[k] + input.accel.map_or(0.0, |a| a[i][k]);
     for &i in &fluid {
         for k in 0..D {
-            out[i][k] = input.velocity[i][k] + dt * input.gravity[k];
+            out[i][k] = input.velocity[i][k] + dt * body_accel(i, k);
         }
     }
     if all_inviscid || fluid.is_empty() {
@@ -140,6 +190,27 @@ pub fn solve<const D: usize>(
         re,
     );
     let wall_gap: Vec<f64> = fluid.iter().map(|&i| gaps[i]).collect();
+    // Viscosity of each row's wall coupling: the wall model for the particles next to the
+    // wall (gap below one spacing, where |u_i − u_w|/d_i is the local wall shear rate);
+    // farther particles, whose secant spans other particles, keep their own μ_i.
+    let mu_wall: Vec<f64> = match input.wall_viscosity {
+        Some(f) if walls_in => {
+            let rates = wall_shear_rates(st, input, &fluid, &gaps, re);
+            let l0 = st.consts.l0;
+            fluid
+                .iter()
+                .zip(&rates)
+                .map(|(&i, &g)| {
+                    if gaps[i] < l0 {
+                        f(i, g)
+                    } else {
+                        input.viscosity[i]
+                    }
+                })
+                .collect()
+        }
+        _ => fluid.iter().map(|&i| input.viscosity[i]).collect(),
+    };
     let mirror = |row: usize, j: usize| 1.0 + input.wall_distance[j] / wall_gap[row];
     let matrix = CsrMatrix::from_rows(m, |row, entries| {
         let i = fluid[row];
@@ -149,7 +220,7 @@ pub fn solve<const D: usize>(
         st.pairs(i, re, |j, _, r| {
             let b = match input.kind[j] {
                 Kind::Fluid => coef.at(r) * harmonic(mu_i, input.viscosity[j]),
-                _ if no_slip(j) => coef.at(r) * mu_i * mirror(row, j),
+                _ if no_slip(j) => coef.at(r) * mu_wall[row] * mirror(row, j),
                 _ => return,
             };
             diag += b;
@@ -159,7 +230,7 @@ pub fn solve<const D: usize>(
         });
         entries[0].1 = diag;
     });
-    // Right-hand sides, one per component: ρ uⁿ/Δt + ρ g + Σ_wall b u_wall.
+    // Right-hand sides, one per component: ρ uⁿ/Δt + ρ (g + a_i) + Σ_wall b u_wall.
     let rows: Vec<Vector<D>> = fluid
         .par_iter()
         .enumerate()
@@ -168,10 +239,9 @@ pub fn solve<const D: usize>(
             let rho = input.density[i];
             let mut b = [0.0; D];
             if walls_in {
-                let mu_i = input.viscosity[i];
                 st.pairs(i, re, |j, _, r| {
                     if no_slip(j) {
-                        let c = coef.at(r) * mu_i * mirror(row, j);
+                        let c = coef.at(r) * mu_wall[row] * mirror(row, j);
                         for k in 0..D {
                             b[k] += c * input.velocity[j][k];
                         }
@@ -179,7 +249,7 @@ pub fn solve<const D: usize>(
                 });
             }
             for k in 0..D {
-                b[k] += rho / dt * input.velocity[i][k] + rho * input.gravity[k];
+                b[k] += rho / dt * input.velocity[i][k] + rho * body_accel(i, k);
             }
             b
         })

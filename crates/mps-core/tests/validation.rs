@@ -13,13 +13,23 @@ fn quiet<const D: usize>(
 }
 
 fn hydro<const D: usize>(l0: f64, end: f64) -> hydrostatic::HydrostaticResult {
+    hydro_with::<D>(l0, end, 1e-3, SolverParams::default())
+}
+
+fn hydro_with<const D: usize>(
+    l0: f64,
+    end: f64,
+    viscosity: f64,
+    params: SolverParams,
+) -> hydrostatic::HydrostaticResult {
     let cfg = hydrostatic::HydrostaticConfig {
         end_time: end,
+        viscosity,
         ..Default::default()
     };
     let params = SolverParams {
         spacing: l0,
-        ..Default::default()
+        ..params
     };
     let mut sim = cfg.build::<D>(&params).unwrap();
     let mut probe = hydrostatic::PressureProbe {
@@ -49,6 +59,58 @@ fn hydrostatic_2d_pressure_within_3_percent() {
     // At rest up to particle-scale noise: rms speed below 2 % of sqrt(gH) ≈ 2 m/s.
     let rms = (2.0 * r.kinetic_energy_final_j / (1000.0 * 0.2 * 0.4)).sqrt();
     assert!(rms < 0.04, "rms speed {rms}");
+}
+
+#[test]
+fn very_viscous_column_at_rest_is_hydrostatic() {
+    // μ = 200 Pa·s (a bi-viscosity plug): μΔt/(ρ l0²) ≈ 10 at l0 = 10 mm. The incremental
+    // projection (default) keeps the pressure hydrostatic (measured 0.15 %); the classic
+    // non-incremental split lets the walls carry part of the weight through viscous
+    // stress (measured 13.5 % low).
+    let r = hydro_with::<2>(0.01, 2.0, 200.0, SolverParams::default());
+    eprintln!("incremental: {r:?}");
+    assert!(r.pressure_error_percent < 1.0, "{}", r.pressure_error_percent);
+    let mut old = SolverParams::default();
+    old.viscous.incremental_pressure = false;
+    let r = hydro_with::<2>(0.01, 2.0, 200.0, old);
+    eprintln!("non-incremental: {r:?}");
+    assert!(r.pressure_error_percent > 8.0, "{}", r.pressure_error_percent);
+}
+
+fn film(l0: f64, wall: mps_core::params::WallViscosityModel) -> poiseuille::PoiseuilleResult {
+    let mut params = SolverParams {
+        spacing: l0,
+        ..Default::default()
+    };
+    params.viscous.wall_viscosity = wall;
+    let cfg = poiseuille::PoiseuilleConfig {
+        free_surface: true,
+        half_width: 0.005,
+        yield_stress: 5.0,
+        ..Default::default()
+    };
+    let mut sim = cfg.build(&params).unwrap();
+    let mut probe = poiseuille::SteadyProbe {
+        end_s: cfg.end_time,
+    };
+    quiet(&mut sim, &mut probe);
+    poiseuille::evaluate(&sim, &cfg)
+}
+
+#[test]
+fn bingham_film_five_particles_thick_matches_exact_profile() {
+    // Open-channel film 5 mm deep on a no-slip wall, l0 = 1 mm (5 particles), τy = 5 Pa
+    // (plug: the upper half), μ_y/η = 1000. The wall law (default) evaluates the
+    // rheology at the wall shear rate: L2 4.7 % measured. With the particle's own,
+    // neighbourhood-averaged shear rate the layer next to the wall reads γ̇ < γ̇c, takes
+    // the unyielded viscosity and the film runs at half speed (51.5 % measured).
+    use mps_core::params::WallViscosityModel;
+    let r = film(0.001, WallViscosityModel::WallShear);
+    eprintln!("wall law: L2 {:.2} %", r.l2_error_percent);
+    assert!(r.l2_error_percent < 8.0, "{}", r.l2_error_percent);
+    let r = film(0.001, WallViscosityModel::Particle);
+    eprintln!("particle viscosity: L2 {:.2} %", r.l2_error_percent);
+    assert!(r.l2_error_percent > 30.0, "{}", r.l2_error_percent);
 }
 
 #[test]

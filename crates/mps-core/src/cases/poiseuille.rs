@@ -1,5 +1,11 @@
 //! Body-force-driven plane Poiseuille flow of a bi-viscosity Bingham fluid in a periodic
 //! channel (validation.md §3), with the exact steady profile of the bi-viscosity model.
+//!
+//! With `free_surface` the case is the open-channel (film) variant: the fluid fills only
+//! the lower half, −w ≤ y ≤ 0, on a no-slip wall, with a free surface at y = 0 and gravity
+//! `normal_gravity` pressing it onto the wall. The stress is G·|y| as in the closed channel
+//! (the surface takes the place of the axis), so the exact profile is the same function of
+//! the depth |y|. A film a few particles thick is the test bed of the thin-layer regime.
 
 use crate::boundary::WallMotion;
 use crate::domain::Domain;
@@ -34,6 +40,12 @@ pub struct PoiseuilleConfig {
     pub driving_gradient: f64,
     /// Simulated time (s, default 1.0 = 10 ρw²/η).
     pub end_time: f64,
+    /// Open-channel film (default false): fluid from the wall at y = −w up to a free
+    /// surface at y = 0, instead of a closed channel between walls at ±w.
+    pub free_surface: bool,
+    /// Gravity normal to the film, towards the wall (m/s², default 9.81; film only). It
+    /// makes the pressure hydrostatic and does not enter the exact profile.
+    pub normal_gravity: f64,
 }
 
 impl Default for PoiseuilleConfig {
@@ -47,6 +59,8 @@ impl Default for PoiseuilleConfig {
             viscosity_ratio: 1000.0,
             driving_gradient: 2000.0,
             end_time: 1.0,
+            free_surface: false,
+            normal_gravity: 9.81,
         }
     }
 }
@@ -74,6 +88,7 @@ impl PoiseuilleConfig {
             false,
         )?;
         check_range("end_time", self.end_time, 0.0, f64::INFINITY, false)?;
+        check_range("normal_gravity", self.normal_gravity, 0.0, 1e3, true)?;
         if spacing * 4.0 > self.half_width {
             return Err(ParamError::new(
                 "spacing",
@@ -132,8 +147,14 @@ impl PoiseuilleConfig {
         let l0 = params.spacing;
         let w = self.half_width;
         let mut p = Particles::<2>::new();
-        fill_box(&mut p, [0.0, -w], [self.length, w], l0, self.density);
-        for (surface, up) in [(-w, true), (w, false)] {
+        let top = if self.free_surface { 0.0 } else { w };
+        fill_box(&mut p, [0.0, -w], [self.length, top], l0, self.density);
+        let walls: &[(f64, bool)] = if self.free_surface {
+            &[(-w, true)]
+        } else {
+            &[(-w, true), (w, false)]
+        };
+        for &(surface, up) in walls {
             Slab {
                 lo: [0.0, 0.0],
                 size: [self.length, 0.0],
@@ -145,13 +166,23 @@ impl PoiseuilleConfig {
             .build(&mut p, l0, self.density);
         }
         let mut params = params.clone();
-        params.gravity = Some(vec![self.driving_gradient / self.density, 0.0]);
+        let gy = if self.free_surface {
+            -self.normal_gravity
+        } else {
+            0.0
+        };
+        params.gravity = Some(vec![self.driving_gradient / self.density, gy]);
         // The case knows its velocity scale: cap Δt at the Courant step of the steady
         // centreline speed instead of the gravity cap (which is for flows starting from
         // rest under gravity and would make this run 4× longer).
         if params.max_dt.is_none() {
             let umax = self.exact(0.0).max(1e-12);
-            params.max_dt = Some(params.courant * params.spacing / umax);
+            let mut dt = params.courant * params.spacing / umax;
+            if self.free_surface && self.normal_gravity > 0.0 {
+                // The film's free surface under gravity: the usual gravity cap.
+                dt = dt.min(params.gravity_courant * (params.spacing / self.normal_gravity).sqrt());
+            }
+            params.max_dt = Some(dt);
         }
         let m = 6.0 * l0;
         let dom = Domain::new([0.0, -w - m], [self.length, w + m]).with_periodic(0);
@@ -209,7 +240,8 @@ pub fn evaluate(sim: &Simulation<2>, cfg: &PoiseuilleConfig) -> PoiseuilleResult
     let (mut e2, mut n2, mut b2) = (0.0, 0.0, 0.0);
     let mut vy: f64 = 0.0;
     let mut umax: f64 = 0.0;
-    let rows = (2.0 * cfg.half_width / l0).round() as usize;
+    let depth = if cfg.free_surface { 1.0 } else { 2.0 } * cfg.half_width;
+    let rows = (depth / l0).round() as usize;
     let mut acc = vec![(0.0, 0.0, 0usize); rows];
     for i in 0..p.len() {
         if p.kind[i] != Kind::Fluid {

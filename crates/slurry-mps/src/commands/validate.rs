@@ -37,6 +37,13 @@ enum Case {
         /// Ratio μ_y/η of unyielded to plastic viscosity (dimensionless, > 1).
         #[arg(long, value_name = "R")]
         viscosity_ratio: Option<f64>,
+        /// Open-channel film: fluid from the wall up to a free surface at the channel
+        /// axis, same exact profile in terms of depth (default: closed channel).
+        #[arg(long)]
+        film: bool,
+        /// Channel half-width, or film depth with --film (mm, default 10).
+        #[arg(long, value_name = "MM")]
+        half_width: Option<f64>,
         #[command(flatten)]
         sim: SimOpts,
     },
@@ -57,8 +64,10 @@ pub fn run(args: ValidateArgs) -> Result<()> {
         },
         Case::Poiseuille {
             viscosity_ratio,
+            film,
+            half_width,
             sim,
-        } => pois(&sim, viscosity_ratio),
+        } => pois(&sim, viscosity_ratio, film, half_width),
     }
 }
 
@@ -204,7 +213,7 @@ fn hydro<const D: usize>(opts: &SimOpts) -> Result<()> {
     Ok(())
 }
 
-fn pois(opts: &SimOpts, ratio: Option<f64>) -> Result<()> {
+fn pois(opts: &SimOpts, ratio: Option<f64>, film: bool, half_width_mm: Option<f64>) -> Result<()> {
     opts.init_threads()?;
     let cfg = load_config::<poiseuille::PoiseuilleConfig>(
         opts.config.as_deref(),
@@ -217,6 +226,12 @@ fn pois(opts: &SimOpts, ratio: Option<f64>) -> Result<()> {
     let mut case = cfg.case;
     if let Some(r) = ratio {
         case.viscosity_ratio = r;
+    }
+    if film {
+        case.free_surface = true;
+    }
+    if let Some(w) = half_width_mm {
+        case.half_width = w * 1e-3;
     }
     let mut sim = case.build(&solver)?;
     let mut probe = poiseuille::SteadyProbe {
@@ -236,6 +251,8 @@ fn pois(opts: &SimOpts, ratio: Option<f64>) -> Result<()> {
         "case": "poiseuille",
         "spacing_m": solver.spacing,
         "viscosity_ratio": case.viscosity_ratio,
+        "film": case.free_surface,
+        "half_width_mm": case.half_width * 1e3,
         "l2_error_percent": res.l2_error_percent,
         "l2_error_vs_ideal_bingham_percent": res.l2_error_vs_ideal_bingham_percent,
         "cross_flow_ratio": res.cross_flow_ratio,

@@ -222,48 +222,20 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The pressure force per unit mass −∇p/ρ on `st` (fluid particles), for the
-    /// incremental predictor: the correction's own operator (so the two balance where the
-    /// viscous step does not act), then averaged over each particle and its fluid
-    /// neighbours (weight w(r), self weight 1). The average keeps the particle-scale,
-    /// repulsive part of the neighbour-minimum gradient out of the predictor: added and
-    /// taken out again raw, that part cancelled the correction's own repulsion wherever
-    /// the viscous step smoothed it away, and the closed Bingham channel at w/l0 = 80,
-    /// μ_y/η = 10⁴ (μΔt/(ρ l0²) ≈ 6·10⁵) blew up at t = 0.28 s.
-    /// (The particle's own pressure as reference instead left a μ = 200 Pa·s column 13 %
-    /// below hydrostatic at the wall, as without the incremental term.)
+    /// incremental predictor: the correction's own operator, so the two balance where
+    /// the viscous step does not act. (Measured alternatives, docs/decisions.md: the
+    /// particle's own pressure as reference left a μ = 200 Pa·s column 13 % below
+    /// hydrostatic at the wall; a neighbour average of the force made the Poiseuille
+    /// error worse and did not cure the closed-channel instability at w/l0 = 80.)
     fn pressure_accel(&self, st: &Stencil<D>, pressure: &[f64]) -> Vec<Vector<D>> {
-        let p = &self.particles;
+        let rho = &self.particles.density;
         let mut a = self.pressure_gradient(st, pressure, self.params.gradient.reference);
         for (i, v) in a.iter_mut().enumerate() {
             for x in v.iter_mut() {
-                *x = if p.density[i] > 0.0 { -*x / p.density[i] } else { 0.0 };
+                *x = if rho[i] > 0.0 { -*x / rho[i] } else { 0.0 };
             }
         }
-        let re = st.consts.re_nd;
-        (0..p.len())
-            .into_par_iter()
-            .with_min_len(MIN_LEN)
-            .map(|i| {
-                if p.kind[i] != Kind::Fluid {
-                    return [0.0; D];
-                }
-                let mut s = a[i];
-                let mut wsum = 1.0;
-                st.pairs(i, re, |j, _, r| {
-                    if p.kind[j] == Kind::Fluid {
-                        let w = crate::kernel::weight(r, re);
-                        for k in 0..D {
-                            s[k] += w * a[j][k];
-                        }
-                        wsum += w;
-                    }
-                });
-                for v in s.iter_mut() {
-                    *v /= wsum;
-                }
-                s
-            })
-            .collect()
+        a
     }
 
     /// Advance one step.

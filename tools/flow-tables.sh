@@ -34,3 +34,14 @@ for eta in 0.3 1 3; do
 done
 printf '[case.stop]\nspeed_m_s = 0.000000001\nhold_s = 9.9\nmax_time_s = 10.0\n' > "$OUT/no-stop-10s.toml"
 run heap_10_eta3_10s --dim 2 --yield-stress 10 --plastic-viscosity 3 --particle-size 2 --config "$OUT/no-stop-10s.toml"
+# Runs past the stop (docs/validation.md §7a long-run table and §7c heap table, 2026-12-14).
+printf '[case.stop]\nspeed_m_s = 0.000000001\nhold_s = 3.9\nmax_time_s = 4.0\n' > "$OUT/no-stop-4s.toml"
+for ty in 5 10 15; do
+  run "long_${ty}_3" --yield-stress "$ty" --plastic-viscosity 1 --particle-size 3 --config "$OUT/no-stop-4s.toml"
+done
+printf '[case.stop]\nspeed_m_s = 0.000000001\nhold_s = 5.9\nmax_time_s = 6.0\n' > "$OUT/no-stop-6s.toml"
+for eta in 1 3; do
+  run "heap_10_eta${eta}_10s" --dim 2 --yield-stress 10 --plastic-viscosity "$eta" --particle-size 2 --config "$OUT/no-stop-10s.toml"
+done
+run heap_3_10s --dim 2 --yield-stress 3 --plastic-viscosity 1 --particle-size 2 --plate-radius 500 --config "$OUT/no-stop-10s.toml"
+run heap_3_6s_1mm --dim 2 --yield-stress 3 --plastic-viscosity 1 --particle-size 1 --plate-radius 500 --config "$OUT/no-stop-6s.toml"

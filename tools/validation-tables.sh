@@ -16,6 +16,22 @@ for r in 100 1000 10000; do
     digest "$out/poiseuille_${r}_$l0/summary.json" "poiseuille R=$r l0=$l0" l2_error_percent l2_error_vs_ideal_bingham_percent steps dt_mean_s viscous_iterations_mean
   done
 done
+# Bingham film a few particles thick (docs/validation.md §4a): wall law vs particle viscosity.
+printf '[case]\nyield_stress = 5.0\n' > "$out/film.toml"
+printf '[case]\nyield_stress = 5.0\n[solver.viscous]\nwall_viscosity = "particle"\n' > "$out/film-particle.toml"
+for c in film film-particle; do
+  for l0 in 0.001 0.0005 0.00025; do
+    $bin validate poiseuille --film --half-width 5 --viscosity-ratio 1000 --spacing $l0 --config "$out/$c.toml" --out "$out/${c}_$l0" --quiet > /dev/null
+    digest "$out/${c}_$l0/summary.json" "$c l0=$l0" l2_error_percent steps
+  done
+done
+# Very viscous column at rest (docs/validation.md §2): incremental projection on and off.
+printf '[case]\nviscosity = 200.0\n' > "$out/viscous-column.toml"
+printf '[case]\nviscosity = 200.0\n[solver.viscous]\nincremental_pressure = false\n' > "$out/viscous-column-classic.toml"
+for c in viscous-column viscous-column-classic; do
+  $bin validate hydrostatic --dim 2 --spacing 0.01 --config "$out/$c.toml" --out "$out/$c" --quiet > /dev/null
+  digest "$out/$c/summary.json" "$c" pressure_error_percent wall_pressure_error_percent
+done
 for l0 in 0.02 0.01 0.005; do
   $bin validate hydrostatic --dim 2 --spacing $l0 --out "$out/hydro2d_$l0" --quiet > /dev/null
   digest "$out/hydro2d_$l0/summary.json" "hydrostatic 2D l0=$l0" pressure_error_percent wall_pressure_error_percent kinetic_energy_max_j kinetic_energy_final_j final_max_speed_m_s steps

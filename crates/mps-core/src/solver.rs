@@ -22,9 +22,7 @@ use crate::free_surface;
 use crate::grid::{CellGrid, NeighbourList};
 use crate::kernel::LatticeConstants;
 use crate::operators::{self, Stencil, MIN_LEN};
-use crate::params::{
-    GradientKind, GradientReference, SolverParams, WallSlip, WallViscosityModel,
-};
+use crate::params::{GradientKind, GradientReference, SolverParams, WallSlip, WallViscosityModel};
 use crate::particles::{Kind, Particles};
 use crate::ppe::{self, PpeInput};
 use crate::rheology::Rheology;
@@ -213,12 +211,19 @@ impl<const D: usize> Simulation<D> {
             }
         };
         let corr = match self.params.gradient.kind {
-            GradientKind::Corrected => Some(operators::correction_matrices_for(
-                st, not_dummy, is_fluid,
-            )),
+            GradientKind::Corrected => {
+                Some(operators::correction_matrices_for(st, not_dummy, is_fluid))
+            }
             GradientKind::Standard => None,
         };
-        operators::gradient(st, pressure, corr.as_deref(), not_dummy, reference, is_fluid)
+        operators::gradient(
+            st,
+            pressure,
+            corr.as_deref(),
+            not_dummy,
+            reference,
+            is_fluid,
+        )
     }
 
     /// The pressure force per unit mass −∇p/ρ on `st` (fluid particles), for the
@@ -351,9 +356,9 @@ impl<const D: usize> Simulation<D> {
         // Incremental projection: the previous pressure force −∇pⁿ/ρ at xⁿ (same
         // gradient operator as the correction below), given to the viscous predictor and
         // taken out again after it.
-        let pressure_accel: Option<Vec<Vector<D>>> =
-            (self.params.viscous.incremental_pressure && mu.iter().any(|&m| m > 0.0))
-                .then(|| self.pressure_accel(&st, &p.pressure));
+        let pressure_accel: Option<Vec<Vector<D>>> = (self.params.viscous.incremental_pressure
+            && mu.iter().any(|&m| m > 0.0))
+        .then(|| self.pressure_accel(&st, &p.pressure));
         tm.rest_s += t_ops.elapsed().as_secs_f64();
 
         // Wall model: the rheology at the wall shear rate.

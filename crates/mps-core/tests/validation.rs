@@ -69,12 +69,20 @@ fn very_viscous_column_at_rest_is_hydrostatic() {
     // stress (measured 13.5 % low).
     let r = hydro_with::<2>(0.01, 2.0, 200.0, SolverParams::default());
     eprintln!("incremental: {r:?}");
-    assert!(r.pressure_error_percent < 1.0, "{}", r.pressure_error_percent);
+    assert!(
+        r.pressure_error_percent < 1.0,
+        "{}",
+        r.pressure_error_percent
+    );
     let mut old = SolverParams::default();
     old.viscous.incremental_pressure = false;
     let r = hydro_with::<2>(0.01, 2.0, 200.0, old);
     eprintln!("non-incremental: {r:?}");
-    assert!(r.pressure_error_percent > 8.0, "{}", r.pressure_error_percent);
+    assert!(
+        r.pressure_error_percent > 8.0,
+        "{}",
+        r.pressure_error_percent
+    );
 }
 
 fn film(l0: f64, wall: mps_core::params::WallViscosityModel) -> poiseuille::PoiseuilleResult {

@@ -22,7 +22,8 @@ fn bingham(ty: f64, eta: f64) -> FlowTestConfig {
 
 /// 3-D cylinder, τy = 20 Pa, η = 1 Pa·s, 5 mm particles (quarter model): the final
 /// spread is within 8 % of the Roussel–Coussot thin-layer stop solution for the simulated
-/// sample volume (measured −3.9 %).
+/// sample volume (measured −6.1 % two-line, +0.4 % equivalent-area, 2026-12-14; −3.9 % before
+/// the wall law and the incremental projection).
 #[test]
 fn cylinder_spread_matches_roussel_coussot() {
     let cfg = bingham(20.0, 1.0);
@@ -45,7 +46,8 @@ fn cylinder_spread_matches_roussel_coussot() {
 }
 
 /// Plane heap (2-D), τy = 10 Pa, η = 1 Pa·s, 2 mm: half-length within 10 % of Liu & Mei
-/// τy = 9 ρ g A² / (32 L³) in the thin regime (h0/L ≈ 0.09; measured −4.6 %).
+/// τy = 9 ρ g A² / (32 L³) in the thin regime (h0/L ≈ 0.09; measured −3.0 % with the CLI
+/// run of docs/validation.md §7c, −6.8 % before the wall law and incremental projection).
 #[test]
 fn plane_heap_matches_liu_mei() {
     let cfg = bingham(10.0, 1.0);

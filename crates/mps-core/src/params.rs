@@ -157,7 +157,8 @@ pub struct ViscousParams {
     /// predictor diffuses the whole of gravity; when μΔt/(ρ l0²) ≫ 1 (bi-viscosity plugs)
     /// the walls then carry part of the weight through viscous stress and the pressure
     /// falls below hydrostatic (measured: half of ρ g h in a resting heap, μ ≈ 200 Pa·s,
-    /// docs/validation.md §7a).
+    /// docs/validation.md §7c; a μ = 200 Pa·s column 13.5 % low, §2). Unstable in a
+    /// closed channel at μΔt/(ρ l0²) ≈ 6·10⁵ (docs/decisions.md).
     pub incremental_pressure: bool,
     /// Viscosity of the no-slip wall coupling (default `wall-shear`): `particle` uses the
     /// fluid particle's own μ_i (from its neighbourhood-averaged shear rate);
@@ -166,7 +167,7 @@ pub struct ViscousParams {
     /// to the wall is the law's stress at the shear the wall term applies.
     /// With `particle` a yield-stress layer a few particles thick reads a smoothed γ̇ below
     /// γ̇c next to the plate, takes the unyielded viscosity there, and the plate carries
-    /// about twice τy (docs/validation.md §7a).
+    /// about twice τy (docs/validation.md §4a, §7c).
     pub wall_viscosity: WallViscosityModel,
 }
 

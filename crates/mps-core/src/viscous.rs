@@ -68,46 +68,6 @@ pub struct ViscousInput<'a, const D: usize> {
 /// Viscosity (Pa·s) of the wall coupling of fluid particle `i` at wall shear rate `γ̇_w`.
 pub type WallViscosityFn<'a> = dyn Fn(usize, f64) -> f64 + Sync + 'a;
 
-/// Wall shear rate |u_i − u_w|/d_i of each fluid particle against its nearest no-slip
-/// wall particle (the one that sets the gap d_i); 0 without such a neighbour.
-fn wall_shear_rates<const D: usize>(
-    st: &Stencil<D>,
-    input: &ViscousInput<D>,
-    fluid: &[usize],
-    gaps: &[f64],
-    re: f64,
-) -> Vec<f64> {
-    fluid
-        .par_iter()
-        .with_min_len(crate::operators::MIN_LEN)
-        .map(|&i| {
-            if !gaps[i].is_finite() {
-                return 0.0;
-            }
-            let mut best = (f64::INFINITY, usize::MAX);
-            st.pairs(i, re, |j, _, r| {
-                if input.kind[j] != Kind::Fluid
-                    && input.body_slip[input.body[j] as usize] == WallSlip::NoSlip
-                {
-                    let d = r - input.wall_distance[j];
-                    if d < best.0 {
-                        best = (d, j);
-                    }
-                }
-            });
-            if best.1 == usize::MAX {
-                return 0.0;
-            }
-            let (ui, uw) = (input.velocity[i], input.velocity[best.1]);
-            let mut s = 0.0;
-            for k in 0..D {
-                s += (ui[k] - uw[k]) * (ui[k] - uw[k]);
-            }
-            s.sqrt() / gaps[i]
-        })
-        .collect()
-}
-
 /// Distance of each fluid particle to the nearest no-slip wall surface,
 /// d_i = min_j (r_ij − d_j) over no-slip wall/dummy neighbours within `re`, at least
 /// 0.1 l0 (∞ for particles without such neighbours and for non-fluid particles).
@@ -119,22 +79,42 @@ pub fn wall_gaps<const D: usize>(
     wall_distance: &[f64],
     re: f64,
 ) -> Vec<f64> {
+    nearest_walls(st, kind, body, body_slip, wall_distance, re)
+        .into_iter()
+        .map(|(d, _)| d)
+        .collect()
+}
+
+/// [`wall_gaps`] together with the wall particle that sets each gap (`None` where the gap
+/// is ∞).
+fn nearest_walls<const D: usize>(
+    st: &Stencil<D>,
+    kind: &[Kind],
+    body: &[u16],
+    body_slip: &[WallSlip],
+    wall_distance: &[f64],
+    re: f64,
+) -> Vec<(f64, Option<usize>)> {
     let dmin = 0.1 * st.consts.l0;
     let any = body_slip.contains(&WallSlip::NoSlip);
     (0..st.len())
         .into_par_iter()
         .with_min_len(crate::operators::MIN_LEN)
         .map(|i| {
-            let mut d = f64::INFINITY;
+            let mut best = (f64::INFINITY, None);
             if any && kind[i] == Kind::Fluid {
                 st.pairs(i, re, |j, _, r| {
-                    if kind[j] != Kind::Fluid && body_slip[body[j] as usize] == WallSlip::NoSlip {
-                        d = d.min(r - wall_distance[j]);
+                    let d = r - wall_distance[j];
+                    if kind[j] != Kind::Fluid
+                        && body_slip[body[j] as usize] == WallSlip::NoSlip
+                        && d < best.0
+                    {
+                        best = (d, Some(j));
                     }
                 });
-                d = d.max(dmin);
+                best.0 = best.0.max(dmin);
             }
-            d
+            best
         })
         .collect()
 }
@@ -181,7 +161,7 @@ pub fn solve<const D: usize>(
     };
     let walls_in = input.body_slip.contains(&WallSlip::NoSlip);
     let m = fluid.len();
-    let gaps = wall_gaps(
+    let nearest = nearest_walls(
         st,
         input.kind,
         input.body,
@@ -189,28 +169,23 @@ pub fn solve<const D: usize>(
         input.wall_distance,
         re,
     );
-    let wall_gap: Vec<f64> = fluid.iter().map(|&i| gaps[i]).collect();
-    // Viscosity of each row's wall coupling: the wall model for the particles next to the
-    // wall (gap below one spacing, where |u_i − u_w|/d_i is the local wall shear rate);
-    // farther particles, whose secant spans other particles, keep their own μ_i.
-    let mu_wall: Vec<f64> = match input.wall_viscosity {
-        Some(f) if walls_in => {
-            let rates = wall_shear_rates(st, input, &fluid, &gaps, re);
-            let l0 = st.consts.l0;
-            fluid
-                .iter()
-                .zip(&rates)
-                .map(|(&i, &g)| {
-                    if gaps[i] < l0 {
-                        f(i, g)
-                    } else {
-                        input.viscosity[i]
-                    }
-                })
-                .collect()
-        }
-        _ => fluid.iter().map(|&i| input.viscosity[i]).collect(),
-    };
+    let wall_gap: Vec<f64> = fluid.iter().map(|&i| nearest[i].0).collect();
+    // Viscosity of each row's wall coupling: the wall model at the wall shear rate
+    // |u_i − u_w|/d_i for the particles next to the wall (gap below one spacing, where
+    // that is the local wall shear rate); farther particles, whose secant spans other
+    // particles, keep their own μ_i.
+    let l0 = st.consts.l0;
+    let mu_wall: Vec<f64> = fluid
+        .iter()
+        .map(|&i| match (input.wall_viscosity, nearest[i]) {
+            (Some(f), (gap, Some(j))) if gap < l0 => {
+                let (ui, uw) = (input.velocity[i], input.velocity[j]);
+                let s: f64 = (0..D).map(|k| (ui[k] - uw[k]).powi(2)).sum();
+                f(i, s.sqrt() / gap)
+            }
+            _ => input.viscosity[i],
+        })
+        .collect();
     let mirror = |row: usize, j: usize| 1.0 + input.wall_distance[j] / wall_gap[row];
     let matrix = CsrMatrix::from_rows(m, |row, entries| {
         let i = fluid[row];

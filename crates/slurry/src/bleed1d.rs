@@ -1245,14 +1245,7 @@ mod tests {
     #[test]
     fn calibrated_constant_is_reproducible() {
         let base = Bleed1dParams::default();
-        let src = paper_source("Case-1", ViscosityHistory::TimeDependent).unwrap();
-        let c = calibrate(&base, src.as_ref(), 2.5).unwrap();
-        assert!(
-            (c.settling_diameter_m / CALIBRATED_SETTLING_DIAMETER_M - 1.0).abs() < 0.005,
-            "calibrated {} m vs the constant {} m",
-            c.settling_diameter_m,
-            CALIBRATED_SETTLING_DIAMETER_M
-        );
+        let src = assert_calibrates_to(&base, CALIBRATED_SETTLING_DIAMETER_M);
         let r = run(&base, src.as_ref()).unwrap();
         assert!(
             (r.bleeding_rate_percent - 2.5).abs() < 0.05,
@@ -1271,13 +1264,20 @@ mod tests {
             bentonite_density_kg_m3: bm.particle_density_kg_m3.bentonite,
             ..Bleed1dParams::default()
         };
+        assert_calibrates_to(&base, CALIBRATED_SETTLING_DIAMETER_TABLE4_M);
+    }
+
+    /// Calibrating `base` on Case-1 time-dependent (2.5 %) gives `constant` within 0.5 %;
+    /// returns the viscosity source used.
+    fn assert_calibrates_to(base: &Bleed1dParams, constant: f64) -> Box<dyn AgeingSource> {
         let src = paper_source("Case-1", ViscosityHistory::TimeDependent).unwrap();
-        let c = calibrate(&base, src.as_ref(), 2.5).unwrap();
+        let c = calibrate(base, src.as_ref(), 2.5).unwrap();
         assert!(
-            (c.settling_diameter_m / CALIBRATED_SETTLING_DIAMETER_TABLE4_M - 1.0).abs() < 0.005,
+            (c.settling_diameter_m / constant - 1.0).abs() < 0.005,
             "calibrated {} m vs the constant {} m",
             c.settling_diameter_m,
-            CALIBRATED_SETTLING_DIAMETER_TABLE4_M
+            constant
         );
+        src
     }
 }

@@ -89,6 +89,43 @@ impl<const D: usize> CellGrid<D> {
     /// Call `f(j)` for every particle in the 3^D cells around particle `i` (including i).
     #[inline]
     pub fn for_each_candidate(&self, i: usize, mut f: impl FnMut(usize)) {
+        self.for_each_cell_near(i, |cidx| {
+            let s = self.cell_start[cidx] as usize;
+            let e = self.cell_start[cidx + 1] as usize;
+            for &j in &self.sorted[s..e] {
+                f(j as usize);
+            }
+        });
+    }
+
+    /// Flags the particles that have a `seed` particle in their 3^D surrounding cells
+    /// (seeds included): every particle within the cell size of a seed is flagged, and
+    /// some up to two cells away. Used to skip the neighbour lists of wall particles far
+    /// from any fluid.
+    pub fn near(&self, seed: impl Fn(usize) -> bool + Sync) -> Vec<bool> {
+        let ncell = self.cell_start.len() - 1;
+        let seeded: Vec<bool> = (0..ncell)
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .map(|c| {
+                let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+                self.sorted[s..e].iter().any(|&j| seed(j as usize))
+            })
+            .collect();
+        (0..self.cell_of.len())
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .map(|i| {
+                let mut hit = false;
+                self.for_each_cell_near(i, |c| hit |= seeded[c]);
+                hit
+            })
+            .collect()
+    }
+
+    /// Call `f(cell)` for each of the 3^D cells around particle `i` (its own included).
+    #[inline]
+    fn for_each_cell_near(&self, i: usize, mut f: impl FnMut(usize)) {
         let mut c = self.cell_of[i] as usize;
         let mut ic = [0usize; D];
         for k in 0..D {
@@ -119,11 +156,7 @@ impl<const D: usize> CellGrid<D> {
                 }
                 cidx = cidx * self.dims[k] + j as usize;
             }
-            let s = self.cell_start[cidx] as usize;
-            let e = self.cell_start[cidx + 1] as usize;
-            for &j in &self.sorted[s..e] {
-                f(j as usize);
-            }
+            f(cidx);
         }
     }
 }
@@ -172,6 +205,19 @@ impl NeighbourList {
         radius: f64,
         inner_radius: f64,
     ) -> Self {
+        Self::build_split_active(pos, domain, grid, radius, inner_radius, None)
+    }
+
+    /// Like [`NeighbourList::build_split`]; particles with `active[i] == false` get an
+    /// empty list (they still appear in the lists of active particles).
+    pub fn build_split_active<const D: usize>(
+        pos: &[Vector<D>],
+        domain: &Domain<D>,
+        grid: &CellGrid<D>,
+        radius: f64,
+        inner_radius: f64,
+        active: Option<&[bool]>,
+    ) -> Self {
         let r2max = radius * radius;
         let r2in = inner_radius.min(radius).powi(2);
         let n = pos.len();
@@ -188,6 +234,11 @@ impl NeighbourList {
                 b.start.push(0);
                 let mut outer = Vec::with_capacity(64);
                 for i in lo..hi {
+                    if active.is_some_and(|a| !a[i]) {
+                        b.split.push(b.idx.len() as u32);
+                        b.start.push(b.idx.len() as u32);
+                        continue;
+                    }
                     let xi = pos[i];
                     outer.clear();
                     grid.for_each_candidate(i, |j| {
@@ -277,6 +328,54 @@ mod tests {
             got.sort();
             assert_eq!(&got, w, "particle {i}");
         }
+    }
+
+    /// `near` flags every particle within the radius of a seed (a superset is allowed),
+    /// and the masked list is empty exactly for the unflagged particles.
+    fn check_near<const D: usize>(periodic: Option<usize>) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut dom = Domain::new([0.0; D], [1.0; D]);
+        dom.periodic = periodic;
+        let pos: Vec<Vector<D>> = (0..800)
+            .map(|_| {
+                let mut x = [0.0; D];
+                for v in x.iter_mut() {
+                    *v = rng.gen::<f64>();
+                }
+                x
+            })
+            .collect();
+        let r = 0.09;
+        // Seeds: the particles in a small ball near a corner (periodic wrap included).
+        let seed = |j: usize| norm2(&dom.delta(&pos[j], &[0.05; D])) < 0.15 * 0.15;
+        let grid = CellGrid::build(&pos, &dom, r);
+        let active = grid.near(seed);
+        let want = brute(&pos, &dom, r);
+        let mut flagged = 0;
+        for (i, w) in want.iter().enumerate() {
+            let need = seed(i) || w.iter().any(|&j| seed(j as usize));
+            assert!(!need || active[i], "particle {i} is within r of a seed");
+            flagged += active[i] as usize;
+        }
+        assert!(flagged < pos.len() / 2, "flags {flagged} of {}", pos.len());
+        let nl = NeighbourList::build_split_active(&pos, &dom, &grid, r, r, Some(&active));
+        for (i, w) in want.iter().enumerate() {
+            let mut got = nl.of(i).to_vec();
+            got.sort();
+            if active[i] {
+                assert_eq!(&got, w, "particle {i}");
+            } else {
+                assert!(got.is_empty());
+            }
+        }
+    }
+
+    #[test]
+    fn near_flags_all_particles_within_the_radius_of_a_seed() {
+        check_near::<2>(None);
+        check_near::<2>(Some(0));
+        check_near::<3>(None);
+        check_near::<3>(Some(1));
     }
 
     #[test]

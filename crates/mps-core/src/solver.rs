@@ -263,12 +263,18 @@ impl<const D: usize> Simulation<D> {
             grid = CellGrid::build(&self.particles.pos, &self.domain, radius);
         }
         let skin = SKIN * l0;
-        let nl = NeighbourList::build_split(
+        // Walls and dummies with no fluid in the surrounding cells take no part in this
+        // step (no fluid within the list radius, so no PPE row, no wall term): they get
+        // an empty list, and their number density reads 0.
+        let kind = &self.particles.kind;
+        let active = grid.near(|j| kind[j] == Kind::Fluid);
+        let nl = NeighbourList::build_split_active(
             &self.particles.pos,
             &self.domain,
             &grid,
             radius,
             self.consts.re_nd + skin,
+            Some(&active),
         );
         tm.neighbour_s = t.elapsed().as_secs_f64();
 

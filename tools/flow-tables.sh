@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the runs of docs/validation.md §7 (flow test) into OUT (default out/flow-tables).
-# Each run writes OUT/<name>/summary.json. Roughly 1 hour on 2 cores (the 2 mm runs dominate).
+# Each run writes OUT/<name>/summary.json. Roughly 4 hours on 2 cores (the 2 mm runs dominate;
+# the three 2 mm runs past the stop alone take 2-3 hours).
 set -euo pipefail
 BIN=${BIN:-target/release/slurry-mps}
 OUT=${1:-out/flow-tables}
@@ -40,6 +41,12 @@ for ty in 5 10 15; do
   run "long_${ty}_3" --yield-stress "$ty" --plastic-viscosity 1 --particle-size 3 --config "$OUT/no-stop-4s.toml"
 done
 printf '[case.stop]\nspeed_m_s = 0.000000001\nhold_s = 5.9\nmax_time_s = 6.0\n' > "$OUT/no-stop-6s.toml"
+# The same at the paper's 2 mm (docs/validation.md §7a, 2026-12-14): 40-60 min each on one
+# core; tau_y = 5 Pa runs to 6 s (its 4 s value is read from flow_series.csv).
+run long_5_2 --yield-stress 5 --plastic-viscosity 1 --particle-size 2 --config "$OUT/no-stop-6s.toml"
+for ty in 10 15; do
+  run "long_${ty}_2" --yield-stress "$ty" --plastic-viscosity 1 --particle-size 2 --config examples/flow-run-on-4s.toml
+done
 for eta in 1 3; do
   run "heap_10_eta${eta}_10s" --dim 2 --yield-stress 10 --plastic-viscosity "$eta" --particle-size 2 --config "$OUT/no-stop-10s.toml"
 done

@@ -24,6 +24,7 @@ pub mod grid;
 pub mod io;
 pub mod kernel;
 pub mod lattice;
+pub mod moment_laplacian;
 pub mod operators;
 pub mod params;
 pub mod particles;

@@ -169,6 +169,14 @@ pub struct ViscousParams {
     /// γ̇c next to the plate, takes the unyielded viscosity there, and the plate carries
     /// about twice τy (docs/validation.md §4a, §7c).
     pub wall_viscosity: WallViscosityModel,
+    /// Moment-corrected viscous Laplacian (`standard` Laplacian only): each fluid
+    /// particle's pair weights carry a tensor that makes the operator exact for quadratic
+    /// fields on its current neighbourhood, instead of the lattice constant 2d/(λ n0)
+    /// (`moment_laplacian.rs`). Default true. Measured (docs/validation.md §4): the
+    /// bi-viscosity Poiseuille error at w/l0 = 40 falls from 2.4–3.1 % to 1.2–1.3 %, and
+    /// converges with l0 (it did not: 3.8 % at w/l0 = 80 without it); the film five
+    /// particles deep gets worse (4.7 → 6.6 %), the 2-D heap better (−3.0 → −1.3 %).
+    pub moment_corrected: bool,
 }
 
 /// Viscosity of the no-slip wall coupling in the viscous step.
@@ -191,6 +199,7 @@ impl Default for ViscousParams {
             mirror_shear_rate: false,
             incremental_pressure: true,
             wall_viscosity: WallViscosityModel::WallShear,
+            moment_corrected: true,
         }
     }
 }

@@ -187,15 +187,40 @@ pub fn solve<const D: usize>(
         })
         .collect();
     let mirror = |row: usize, j: usize| 1.0 + input.wall_distance[j] / wall_gap[row];
+    // Pair weight a_ij: the lattice coefficient, or the moment-corrected one.
+    let moments: Option<Vec<crate::vecn::Matrix<D>>> = (params.moment_corrected
+        && params.laplacian == crate::params::LaplacianKind::Standard)
+        .then(|| {
+            crate::moment_laplacian::tensors(
+                st,
+                re,
+                st.consts.std_lap_norm::<D>(),
+                |j| input.kind[j] == Kind::Fluid || no_slip(j),
+                |i| input.kind[i] == Kind::Fluid,
+            )
+        });
+    let pair = |i: usize, j: usize, x: &Vector<D>, r: f64| match &moments {
+        None => coef.at(r),
+        Some(cm) => {
+            use crate::moment_laplacian::factor;
+            let fi = factor(&cm[i], x, r);
+            let f = if input.kind[j] == Kind::Fluid {
+                0.5 * (fi + factor(&cm[j], x, r))
+            } else {
+                fi
+            };
+            crate::kernel::weight(r, re) * f
+        }
+    };
     let matrix = CsrMatrix::from_rows(m, |row, entries| {
         let i = fluid[row];
         let mu_i = input.viscosity[i];
         let mut diag = input.density[i] / dt;
         entries.push((row as u32, 0.0));
-        st.pairs(i, re, |j, _, r| {
+        st.pairs(i, re, |j, x, r| {
             let b = match input.kind[j] {
-                Kind::Fluid => coef.at(r) * harmonic(mu_i, input.viscosity[j]),
-                _ if no_slip(j) => coef.at(r) * mu_wall[row] * mirror(row, j),
+                Kind::Fluid => pair(i, j, x, r) * harmonic(mu_i, input.viscosity[j]),
+                _ if no_slip(j) => pair(i, j, x, r) * mu_wall[row] * mirror(row, j),
                 _ => return,
             };
             diag += b;
@@ -214,9 +239,9 @@ pub fn solve<const D: usize>(
             let rho = input.density[i];
             let mut b = [0.0; D];
             if walls_in {
-                st.pairs(i, re, |j, _, r| {
+                st.pairs(i, re, |j, x, r| {
                     if no_slip(j) {
-                        let c = coef.at(r) * mu_wall[row] * mirror(row, j);
+                        let c = pair(i, j, x, r) * mu_wall[row] * mirror(row, j);
                         for k in 0..D {
                             b[k] += c * input.velocity[j][k];
                         }

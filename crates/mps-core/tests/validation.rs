@@ -109,7 +109,8 @@ fn film(l0: f64, wall: mps_core::params::WallViscosityModel) -> poiseuille::Pois
 fn bingham_film_five_particles_thick_matches_exact_profile() {
     // Open-channel film 5 mm deep on a no-slip wall, l0 = 1 mm (5 particles), τy = 5 Pa
     // (plug: the upper half), μ_y/η = 1000. The wall law (default) evaluates the
-    // rheology at the wall shear rate: L2 4.7 % measured. With the particle's own,
+    // rheology at the wall shear rate: L2 6.6 % measured (4.7 % without the moment-
+    // corrected viscous Laplacian, which is exact only in the film's interior). With the particle's own,
     // neighbourhood-averaged shear rate the layer next to the wall reads γ̇ < γ̇c, takes
     // the unyielded viscosity and the film runs at half speed (51.5 % measured).
     use mps_core::params::WallViscosityModel;
@@ -159,11 +160,10 @@ fn bingham_poiseuille_matches_bi_viscosity_profile_at_every_ratio() {
             "ratio {ratio}: L2 {:.3} %, vs ideal {:.3} %, steps {}",
             r.l2_error_percent, r.l2_error_vs_ideal_bingham_percent, sim.step
         );
-        // Measured 2.4 / 2.9 / 3.1 % (docs/validation.md §4: with the wall law the
-        // too-stiff wall layer no longer cancels the yield-surface over-shear; it was
-        // 1.8–2.2 % before; the 3 % is not met at 10⁴ now).
+        // Measured 1.34 / 1.22 / 1.23 % with the moment-corrected viscous Laplacian
+        // (docs/validation.md §4; 2.4 / 2.9 / 3.1 % with the lattice constant).
         assert!(
-            r.l2_error_percent < 4.0,
+            r.l2_error_percent < 3.0,
             "ratio {ratio}: {}",
             r.l2_error_percent
         );
@@ -173,6 +173,25 @@ fn bingham_poiseuille_matches_bi_viscosity_profile_at_every_ratio() {
     // Same number of steps (±2 %) at 1e2 and 1e4: no viscous time-step limit.
     let (a, b) = (steps[0] as f64, steps[2] as f64);
     assert!((a - b).abs() / a < 0.02, "steps {steps:?}");
+    // The lattice-constant Laplacian loses strength as the layers slide (measured 3.1 %
+    // at 10⁴): the correction is what brings the error under 3 %.
+    let mut plain = params.clone();
+    plain.viscous.moment_corrected = false;
+    let cfg = poiseuille::PoiseuilleConfig {
+        viscosity_ratio: 1e4,
+        ..Default::default()
+    };
+    let mut sim = cfg.build(&plain).unwrap();
+    let mut probe = poiseuille::SteadyProbe {
+        end_s: cfg.end_time,
+    };
+    quiet(&mut sim, &mut probe);
+    let r = poiseuille::evaluate(&sim, &cfg);
+    eprintln!(
+        "lattice constant, ratio 1e4: L2 {:.3} %",
+        r.l2_error_percent
+    );
+    assert!(r.l2_error_percent > 2.5, "{}", r.l2_error_percent);
 }
 
 fn dam(

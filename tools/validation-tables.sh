@@ -16,10 +16,19 @@ for r in 100 1000 10000; do
     digest "$out/poiseuille_${r}_$l0/summary.json" "poiseuille R=$r l0=$l0" l2_error_percent l2_error_vs_ideal_bingham_percent steps dt_mean_s viscous_iterations_mean
   done
 done
+# The same channel with the lattice-constant viscous Laplacian (docs/validation.md §4, last column).
+printf '[solver.viscous]\nmoment_corrected = false\n' > "$out/lattice-constant.toml"
+for r in 100 1000 10000; do
+  for l0 in 0.001 0.0005 0.00025; do
+    $bin validate poiseuille --viscosity-ratio $r --spacing $l0 --config "$out/lattice-constant.toml" --out "$out/poiseuille-lc_${r}_$l0" --quiet > /dev/null
+    digest "$out/poiseuille-lc_${r}_$l0/summary.json" "poiseuille lattice-constant R=$r l0=$l0" l2_error_percent
+  done
+done
 # Bingham film a few particles thick (docs/validation.md §4a): wall law vs particle viscosity.
 printf '[case]\nyield_stress = 5.0\n' > "$out/film.toml"
-printf '[case]\nyield_stress = 5.0\n[solver.viscous]\nwall_viscosity = "particle"\n' > "$out/film-particle.toml"
-for c in film film-particle; do
+printf '[case]\nyield_stress = 5.0\n[solver.viscous]\nmoment_corrected = false\n' > "$out/film-lc.toml"
+printf '[case]\nyield_stress = 5.0\n[solver.viscous]\nwall_viscosity = "particle"\nmoment_corrected = false\n' > "$out/film-particle.toml"
+for c in film film-lc film-particle; do
   for l0 in 0.001 0.0005 0.00025; do
     $bin validate poiseuille --film --half-width 5 --viscosity-ratio 1000 --spacing $l0 --config "$out/$c.toml" --out "$out/${c}_$l0" --quiet > /dev/null
     digest "$out/${c}_$l0/summary.json" "$c l0=$l0" l2_error_percent steps

@@ -306,11 +306,10 @@ mod tests {
             .collect()
     }
 
-    fn check<const D: usize>(periodic: Option<usize>) {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        let mut dom = Domain::new([0.0; D], [1.0; D]);
-        dom.periodic = periodic;
-        let pos: Vec<Vector<D>> = (0..600)
+    /// `n` uniform random points in the unit box.
+    fn random_positions<const D: usize>(n: usize, seed: u64) -> Vec<Vector<D>> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        (0..n)
             .map(|_| {
                 let mut x = [0.0; D];
                 for v in x.iter_mut() {
@@ -318,7 +317,13 @@ mod tests {
                 }
                 x
             })
-            .collect();
+            .collect()
+    }
+
+    fn check<const D: usize>(periodic: Option<usize>) {
+        let mut dom = Domain::new([0.0; D], [1.0; D]);
+        dom.periodic = periodic;
+        let pos = random_positions::<D>(600, 7);
         let r = 0.13;
         let grid = CellGrid::build(&pos, &dom, r);
         let nl = NeighbourList::build(&pos, &dom, &grid, r);
@@ -333,18 +338,9 @@ mod tests {
     /// `near` flags every particle within the radius of a seed (a superset is allowed),
     /// and the masked list is empty exactly for the unflagged particles.
     fn check_near<const D: usize>(periodic: Option<usize>) {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let mut dom = Domain::new([0.0; D], [1.0; D]);
         dom.periodic = periodic;
-        let pos: Vec<Vector<D>> = (0..800)
-            .map(|_| {
-                let mut x = [0.0; D];
-                for v in x.iter_mut() {
-                    *v = rng.gen::<f64>();
-                }
-                x
-            })
-            .collect();
+        let pos = random_positions::<D>(800, 11);
         let r = 0.09;
         // Seeds: the particles in a small ball near a corner (periodic wrap included).
         let seed = |j: usize| norm2(&dom.delta(&pos[j], &[0.05; D])) < 0.15 * 0.15;

@@ -144,21 +144,25 @@ fn bingham_poiseuille_matches_bi_viscosity_profile_at_every_ratio() {
         spacing: 0.00025,
         ..Default::default()
     };
-    let mut steps = Vec::new();
-    for ratio in [1e2, 1e3, 1e4] {
+    // One channel run to steady state: the result and the number of steps.
+    let run = |params: &SolverParams, ratio: f64| {
         let cfg = poiseuille::PoiseuilleConfig {
             viscosity_ratio: ratio,
             ..Default::default()
         };
-        let mut sim = cfg.build(&params).unwrap();
+        let mut sim = cfg.build(params).unwrap();
         let mut probe = poiseuille::SteadyProbe {
             end_s: cfg.end_time,
         };
         quiet(&mut sim, &mut probe);
-        let r = poiseuille::evaluate(&sim, &cfg);
+        (poiseuille::evaluate(&sim, &cfg), sim.step)
+    };
+    let mut steps = Vec::new();
+    for ratio in [1e2, 1e3, 1e4] {
+        let (r, step) = run(&params, ratio);
         eprintln!(
             "ratio {ratio}: L2 {:.3} %, vs ideal {:.3} %, steps {}",
-            r.l2_error_percent, r.l2_error_vs_ideal_bingham_percent, sim.step
+            r.l2_error_percent, r.l2_error_vs_ideal_bingham_percent, step
         );
         // Measured 1.34 / 1.22 / 1.23 % with the moment-corrected viscous Laplacian
         // (docs/validation.md §4; 2.4 / 2.9 / 3.1 % with the lattice constant).
@@ -168,7 +172,7 @@ fn bingham_poiseuille_matches_bi_viscosity_profile_at_every_ratio() {
             r.l2_error_percent
         );
         assert!(r.cross_flow_ratio < 0.05);
-        steps.push(sim.step);
+        steps.push(step);
     }
     // Same number of steps (±2 %) at 1e2 and 1e4: no viscous time-step limit.
     let (a, b) = (steps[0] as f64, steps[2] as f64);
@@ -177,16 +181,7 @@ fn bingham_poiseuille_matches_bi_viscosity_profile_at_every_ratio() {
     // at 10⁴): the correction is what brings the error under 3 %.
     let mut plain = params.clone();
     plain.viscous.moment_corrected = false;
-    let cfg = poiseuille::PoiseuilleConfig {
-        viscosity_ratio: 1e4,
-        ..Default::default()
-    };
-    let mut sim = cfg.build(&plain).unwrap();
-    let mut probe = poiseuille::SteadyProbe {
-        end_s: cfg.end_time,
-    };
-    quiet(&mut sim, &mut probe);
-    let r = poiseuille::evaluate(&sim, &cfg);
+    let (r, _) = run(&plain, 1e4);
     eprintln!(
         "lattice constant, ratio 1e4: L2 {:.3} %",
         r.l2_error_percent

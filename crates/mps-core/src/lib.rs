@@ -16,6 +16,7 @@
 
 pub mod boundary;
 pub mod cases;
+pub mod coarse;
 pub mod collision;
 pub mod domain;
 pub mod error;

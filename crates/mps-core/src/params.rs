@@ -114,6 +114,11 @@ pub struct PpeParams {
     pub laplacian: LaplacianKind,
     /// Set negative pressures to zero before the gradient (default true).
     pub clamp_negative: bool,
+    /// Two-level preconditioning of the CG solve ([`crate::coarse`]): size of the
+    /// coarse cells that group the unknowns into aggregates, in units of l0; 0 = the
+    /// one-level preconditioner only, else 2 to 1000 (default 4: PPE iterations of the
+    /// peer dam break 191 → 15 per step, docs/benchmarks.md).
+    pub coarse_cell: f64,
 }
 
 impl Default for PpeParams {
@@ -127,6 +132,7 @@ impl Default for PpeParams {
             compressibility: 1e-9,
             laplacian: LaplacianKind::HigherOrder,
             clamp_negative: true,
+            coarse_cell: 4.0,
         }
     }
 }
@@ -177,6 +183,10 @@ pub struct ViscousParams {
     /// converges with l0 (it did not: 3.8 % at w/l0 = 80 without it); the film five
     /// particles deep gets worse (4.7 → 6.6 %), the 2-D heap better (−3.0 → −1.3 %).
     pub moment_corrected: bool,
+    /// Two-level preconditioning of the CG solves ([`crate::coarse`]): coarse cell size
+    /// in units of l0; 0 = one-level only, else 2 to 1000 (default 4: viscous iterations
+    /// of the bleeding test 323 → 57 per step, docs/benchmarks.md).
+    pub coarse_cell: f64,
 }
 
 /// Viscosity of the no-slip wall coupling in the viscous step.
@@ -200,6 +210,7 @@ impl Default for ViscousParams {
             incremental_pressure: true,
             wall_viscosity: WallViscosityModel::WallShear,
             moment_corrected: true,
+            coarse_cell: 4.0,
         }
     }
 }
@@ -439,6 +450,18 @@ impl SolverParams {
             1e-3,
             true,
         )?;
+        for (field, cc) in [
+            ("ppe.coarse_cell", self.ppe.coarse_cell),
+            ("viscous.coarse_cell", self.viscous.coarse_cell),
+        ] {
+            if !(cc == 0.0 || (2.0..=1000.0).contains(&cc)) {
+                return Err(ParamError::new(
+                    field,
+                    cc,
+                    "0 (off) or 2 to 1000 (coarse cell size in units of l0)",
+                ));
+            }
+        }
         check_range("viscous.rel_tol", self.viscous.rel_tol, 0.0, 1.0, false)?;
         if self.viscous.max_iter == 0 {
             return Err(ParamError::new("viscous.max_iter", 0, ">= 1"));

@@ -16,7 +16,7 @@
 use crate::operators::{LaplacianCoef, Stencil};
 use crate::params::PpeParams;
 use crate::particles::Kind;
-use crate::sparse::{pcg_in, CgInfo, CgParams, SolveWorkspace, SolverError};
+use crate::sparse::{pcg_in, pcg_two_level, CgInfo, CgParams, Coarse, SolveWorkspace, SolverError};
 
 /// What the PPE solve did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -91,7 +91,11 @@ pub fn solve<const D: usize>(
         }
     }
     let m = slot_of.len();
-    let SolveWorkspace { matrix, cg } = work;
+    let SolveWorkspace {
+        matrix,
+        cg,
+        aggregates,
+    } = work;
     matrix.assemble(m, |row, out| {
         let i = slot_of[row] as usize;
         let mut diag = params.compressibility * input.density[i] / (dt * dt);
@@ -121,17 +125,25 @@ pub fn solve<const D: usize>(
     let mut x: Vec<f64> = slot_of.iter().map(|&i| pressure[i as usize]).collect();
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
-    let info: CgInfo = pcg_in(
-        matrix,
-        &rhs,
-        &mut x,
-        &CgParams {
-            rel_tol: params.rel_tol,
-            max_iter: params.max_iter,
-            precond: params.precond,
-        },
-        cg,
-    )?;
+    let cg_params = CgParams {
+        rel_tol: params.rel_tol,
+        max_iter: params.max_iter,
+        precond: params.precond,
+    };
+    let info: CgInfo = if params.coarse_cell > 0.0 {
+        let h = params.coarse_cell * st.consts.l0;
+        aggregates.by_cells(m, |row| st.pos[slot_of[row] as usize], h);
+        pcg_two_level(
+            matrix,
+            &rhs,
+            &mut x,
+            &cg_params,
+            cg,
+            Coarse::Build(aggregates),
+        )?
+    } else {
+        pcg_in(matrix, &rhs, &mut x, &cg_params, cg)?
+    };
     pressure.iter_mut().for_each(|p| *p = 0.0);
     for (row, &i) in slot_of.iter().enumerate() {
         pressure[i as usize] = x[row];

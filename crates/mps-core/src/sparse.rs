@@ -5,6 +5,7 @@
 //! partial sums are added in chunk order, so results are bit-identical for any number of
 //! rayon threads.
 
+use crate::coarse::{Aggregates, CoarseSpace};
 use rayon::prelude::*;
 use thiserror::Error;
 
@@ -99,6 +100,14 @@ impl CsrMatrix {
                 }
             }
         }
+    }
+
+    /// Column indices and values of row i.
+    pub fn row(&self, i: usize) -> (&[u32], &[f64]) {
+        let b = &self.blocks[i / CHUNK];
+        let o = i % CHUNK;
+        let (s, e) = (b.row_ptr[o] as usize, b.row_ptr[o + 1] as usize);
+        (&b.col[s..e], &b.val[s..e])
     }
 
     /// y = A x.
@@ -278,6 +287,8 @@ pub struct CgWorkspace {
     z: Vec<f64>,
     p: Vec<f64>,
     q: Vec<f64>,
+    coarse: CoarseSpace,
+    coarse_ok: bool,
 }
 
 /// A matrix and CG vectors that a time loop keeps from one solve to the next: the
@@ -290,6 +301,8 @@ pub struct SolveWorkspace {
     pub matrix: CsrMatrix,
     /// CG work vectors.
     pub cg: CgWorkspace,
+    /// Aggregates of a two-level solve ([`pcg_two_level`]).
+    pub aggregates: Aggregates,
 }
 
 /// Solve A x = b for SPD `a` with preconditioned CG, starting from `x` (warm start).
@@ -310,9 +323,79 @@ pub fn pcg_in(
     params: &CgParams,
     ws: &mut CgWorkspace,
 ) -> Result<CgInfo, SolverError> {
+    pcg_impl(a, b, x, params, ws, None)
+}
+
+/// Where the coarse space of a two-level solve ([`pcg_two_level`]) comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum Coarse<'a> {
+    /// Build it for this matrix from these aggregates.
+    Build(&'a Aggregates),
+    /// Reuse the one the previous two-level call with this workspace built: the caller
+    /// guarantees the matrix is the same (e.g. the velocity components of one viscous
+    /// step).
+    Reuse,
+}
+
+/// [`pcg_in`] with the two-level (balancing) preconditioner of [`crate::coarse`]: the
+/// one-level preconditioner of `params` plus a coarse correction over aggregates of the
+/// rows. Falls back to the one-level preconditioner if the coarse matrix is not
+/// positive definite.
+pub fn pcg_two_level(
+    a: &CsrMatrix,
+    b: &[f64],
+    x: &mut [f64],
+    params: &CgParams,
+    ws: &mut CgWorkspace,
+    coarse: Coarse,
+) -> Result<CgInfo, SolverError> {
+    pcg_impl(a, b, x, params, ws, Some(coarse))
+}
+
+/// z = M⁻¹ r for the one-level preconditioner, block by block.
+fn precondition_all(kind: Preconditioner, a: &CsrMatrix, diag: &[f64], r: &[f64], z: &mut [f64]) {
+    z.par_chunks_mut(CHUNK)
+        .zip(r.par_chunks(CHUNK))
+        .zip(a.blocks.par_iter())
+        .enumerate()
+        .for_each(|(c, ((zc, rc), blk))| {
+            let base = c * CHUNK;
+            let d = &diag[base..base + zc.len()];
+            precondition_block(kind, blk, base, d, rc, zc);
+        });
+}
+
+fn pcg_impl(
+    a: &CsrMatrix,
+    b: &[f64],
+    x: &mut [f64],
+    params: &CgParams,
+    ws: &mut CgWorkspace,
+    two_level: Option<Coarse>,
+) -> Result<CgInfo, SolverError> {
     let n = a.n();
     assert_eq!(b.len(), n);
     assert_eq!(x.len(), n);
+    let CgWorkspace {
+        diag,
+        r,
+        z,
+        p,
+        q,
+        coarse,
+        coarse_ok,
+    } = ws;
+    let two_level = match two_level {
+        None => false,
+        Some(Coarse::Build(agg)) => {
+            *coarse_ok = agg.count > 0 && coarse.build(a, agg);
+            *coarse_ok
+        }
+        Some(Coarse::Reuse) => {
+            assert_eq!(coarse.rows(), n, "coarse space built for another matrix");
+            *coarse_ok
+        }
+    };
     let bnorm = dot(b, b).sqrt();
     if !bnorm.is_finite() {
         return Err(SolverError::Breakdown { iterations: 0 });
@@ -321,7 +404,6 @@ pub fn pcg_in(
         x.iter_mut().for_each(|v| *v = 0.0);
         return Ok(CgInfo::default());
     }
-    let CgWorkspace { diag, r, z, p, q } = ws;
     a.diagonal_into(diag);
     for d in diag.iter_mut() {
         if d.is_nan() || *d <= 0.0 {
@@ -337,15 +419,12 @@ pub fn pcg_in(
     r.par_iter_mut()
         .zip(b.par_iter())
         .for_each(|(ri, bi)| *ri = bi - *ri);
-    z.par_chunks_mut(CHUNK)
-        .zip(r.par_chunks(CHUNK))
-        .zip(a.blocks.par_iter())
-        .enumerate()
-        .for_each(|(c, ((zc, rc), blk))| {
-            let base = c * CHUNK;
-            let d = &diag[base..base + zc.len()];
-            precondition_block(params.precond, blk, base, d, rc, zc);
-        });
+    let smooth = |r: &[f64], z: &mut [f64]| precondition_all(params.precond, a, diag, r, z);
+    if two_level {
+        coarse.apply(r, z, smooth);
+    } else {
+        smooth(r, z);
+    }
     p.clear();
     p.resize(n, 0.0);
     // β = 0 in the first iteration makes p = z, q = A z.
@@ -385,35 +464,58 @@ pub fn pcg_in(
             return Err(SolverError::Breakdown { iterations: it });
         }
         let alpha = rz / pq;
-        // x += αp, r −= αq, z = M⁻¹ r, and the two reductions in one pass.
-        let parts: Vec<(f64, f64)> = x
-            .par_chunks_mut(CHUNK)
-            .zip(r.par_chunks_mut(CHUNK))
-            .zip(z.par_chunks_mut(CHUNK))
-            .zip(a.blocks.par_iter())
-            .enumerate()
-            .map(|(c, (((xc, rc), zc), blk))| {
-                let base = c * CHUNK;
-                for o in 0..xc.len() {
-                    let k = base + o;
-                    xc[o] += alpha * p[k];
-                    rc[o] -= alpha * q[k];
-                }
-                let d = &diag[base..base + zc.len()];
-                precondition_block(params.precond, blk, base, d, rc, zc);
-                let (mut s_rz, mut s_rr) = (0.0, 0.0);
-                for o in 0..xc.len() {
-                    s_rz += rc[o] * zc[o];
-                    s_rr += rc[o] * rc[o];
-                }
-                (s_rz, s_rr)
-            })
-            .collect();
-        let (mut rz_new, mut rr) = (0.0, 0.0);
-        for (a1, a2) in parts {
-            rz_new += a1;
-            rr += a2;
-        }
+        let (rz_new, rr) = if two_level {
+            // x += αp, r −= αq and ‖r‖² in one pass, then the two-level z = M⁻¹ r.
+            let parts: Vec<f64> = x
+                .par_chunks_mut(CHUNK)
+                .zip(r.par_chunks_mut(CHUNK))
+                .enumerate()
+                .map(|(c, (xc, rc))| {
+                    let base = c * CHUNK;
+                    let mut s_rr = 0.0;
+                    for o in 0..xc.len() {
+                        let k = base + o;
+                        xc[o] += alpha * p[k];
+                        rc[o] -= alpha * q[k];
+                        s_rr += rc[o] * rc[o];
+                    }
+                    s_rr
+                })
+                .collect();
+            coarse.apply(r, z, smooth);
+            (dot(r, z), parts.iter().sum::<f64>())
+        } else {
+            // x += αp, r −= αq, z = M⁻¹ r, and the two reductions in one pass.
+            let parts: Vec<(f64, f64)> = x
+                .par_chunks_mut(CHUNK)
+                .zip(r.par_chunks_mut(CHUNK))
+                .zip(z.par_chunks_mut(CHUNK))
+                .zip(a.blocks.par_iter())
+                .enumerate()
+                .map(|(c, (((xc, rc), zc), blk))| {
+                    let base = c * CHUNK;
+                    for o in 0..xc.len() {
+                        let k = base + o;
+                        xc[o] += alpha * p[k];
+                        rc[o] -= alpha * q[k];
+                    }
+                    let d = &diag[base..base + zc.len()];
+                    precondition_block(params.precond, blk, base, d, rc, zc);
+                    let (mut s_rz, mut s_rr) = (0.0, 0.0);
+                    for o in 0..xc.len() {
+                        s_rz += rc[o] * zc[o];
+                        s_rr += rc[o] * rc[o];
+                    }
+                    (s_rz, s_rr)
+                })
+                .collect();
+            let (mut rz_new, mut rr) = (0.0, 0.0);
+            for (a1, a2) in parts {
+                rz_new += a1;
+                rr += a2;
+            }
+            (rz_new, rr)
+        };
         beta = rz_new / rz;
         rz = rz_new;
         rnorm = rr.sqrt();
@@ -538,6 +640,93 @@ mod tests {
         let i2 = pcg_in(&ws.matrix, &b, &mut x2, &p, &mut ws.cg).unwrap();
         assert_eq!(i1, i2);
         assert_eq!(x1, x2);
+    }
+
+    /// 5-point Laplacian on an nx × ny grid with Dirichlet boundaries (SPD), and the
+    /// grid points' positions.
+    fn lap2d(nx: usize, ny: usize) -> (CsrMatrix, Vec<[f64; 2]>) {
+        let a = CsrMatrix::from_rows(nx * ny, |k, row| {
+            let (i, j) = (k % nx, k / nx);
+            if j > 0 {
+                row.push(((k - nx) as u32, -1.0));
+            }
+            if i > 0 {
+                row.push(((k - 1) as u32, -1.0));
+            }
+            row.push((k as u32, 4.0));
+            if i + 1 < nx {
+                row.push(((k + 1) as u32, -1.0));
+            }
+            if j + 1 < ny {
+                row.push(((k + nx) as u32, -1.0));
+            }
+        });
+        let pos = (0..nx * ny)
+            .map(|k| [(k % nx) as f64, (k / nx) as f64])
+            .collect();
+        (a, pos)
+    }
+
+    #[test]
+    fn two_level_cg_needs_far_fewer_iterations_for_the_same_solution() {
+        let (nx, ny) = (120, 60);
+        let (a, pos) = lap2d(nx, ny);
+        let n = nx * ny;
+        let b: Vec<f64> = (0..n).map(|k| ((k * 29) % 17) as f64 - 8.0).collect();
+        let p = CgParams {
+            rel_tol: 1e-9,
+            max_iter: 20_000,
+            ..Default::default()
+        };
+        let mut x1 = vec![0.0; n];
+        let one = pcg(&a, &b, &mut x1, &p).unwrap();
+        let mut agg = Aggregates::default();
+        agg.by_cells(n, |k| pos[k], 4.0);
+        assert_eq!(agg.count, 30 * 15);
+        let mut ws = CgWorkspace::default();
+        let mut x2 = vec![0.0; n];
+        let two = pcg_two_level(&a, &b, &mut x2, &p, &mut ws, Coarse::Build(&agg)).unwrap();
+        assert!(
+            two.iterations * 4 < one.iterations,
+            "two-level {two:?} vs Jacobi {one:?}"
+        );
+        let scale = x1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = x1
+            .iter()
+            .zip(&x2)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+        assert!(diff < 1e-6 * scale, "{diff} vs {scale}");
+        // The true residual meets the tolerance (not only the recursive one).
+        let mut ax = vec![0.0; n];
+        a.spmv(&x2, &mut ax);
+        let res = ax
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (p - q) * (p - q))
+            .sum::<f64>();
+        assert!(res.sqrt() <= 2e-9 * dot(&b, &b).sqrt());
+        // Reusing the coarse space for a second right-hand side = building it again.
+        let b2: Vec<f64> = b.iter().map(|v| v * 0.5 + 1.0).collect();
+        let (mut y1, mut y2) = (vec![0.0; n], vec![0.0; n]);
+        let i1 = pcg_two_level(&a, &b2, &mut y1, &p, &mut ws, Coarse::Reuse).unwrap();
+        let i2 = pcg_two_level(&a, &b2, &mut y2, &p, &mut ws, Coarse::Build(&agg)).unwrap();
+        assert_eq!(i1, i2);
+        assert_eq!(y1, y2);
+        // Same bits on 1 and 2 threads.
+        let solve = |t: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .unwrap()
+                .install(|| {
+                    let mut x = vec![0.0; n];
+                    let mut w = CgWorkspace::default();
+                    pcg_two_level(&a, &b, &mut x, &p, &mut w, Coarse::Build(&agg)).unwrap();
+                    x
+                })
+        };
+        assert_eq!(solve(1), solve(2));
     }
 
     #[test]

@@ -20,7 +20,7 @@
 use crate::operators::{LaplacianCoef, Stencil};
 use crate::params::{ViscousParams, WallSlip};
 use crate::particles::Kind;
-use crate::sparse::{pcg_in, CgParams, SolveWorkspace, SolverError};
+use crate::sparse::{pcg_in, pcg_two_level, CgParams, Coarse, SolveWorkspace, SolverError};
 use crate::vecn::Vector;
 use rayon::prelude::*;
 
@@ -216,6 +216,7 @@ pub fn solve<const D: usize>(
     let SolveWorkspace {
         matrix,
         cg: cg_work,
+        aggregates,
     } = work;
     matrix.assemble(m, |row, entries| {
         let i = fluid[row];
@@ -273,9 +274,22 @@ pub fn solve<const D: usize>(
         max_iter: params.max_iter,
         precond: params.precond,
     };
+    let coarse_cell = params.coarse_cell;
+    if coarse_cell > 0.0 {
+        aggregates.by_cells(m, |row| st.pos[fluid[row]], coarse_cell * st.consts.l0);
+    }
     for (k, b) in rhs.iter().enumerate() {
         let mut x: Vec<f64> = fluid.iter().map(|&i| out[i][k]).collect();
-        let r = pcg_in(matrix, b, &mut x, &cg, cg_work)?;
+        let r = if coarse_cell > 0.0 {
+            let c = if k == 0 {
+                Coarse::Build(aggregates)
+            } else {
+                Coarse::Reuse
+            };
+            pcg_two_level(matrix, b, &mut x, &cg, cg_work, c)?
+        } else {
+            pcg_in(matrix, b, &mut x, &cg, cg_work)?
+        };
         info.iterations += r.iterations;
         info.residual = info.residual.max(r.residual);
         for (row, &i) in fluid.iter().enumerate() {

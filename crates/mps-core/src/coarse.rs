@@ -1,0 +1,463 @@
+//! Two-level preconditioning of the CG solves: an aggregation coarse space.
+//!
+//! Jacobi-preconditioned CG needs a number of iterations proportional to L/l0 for a
+//! Laplacian-like matrix over a region L across: the smooth, long-wavelength part of the
+//! error converges slowest. A coarse space of piecewise-constant vectors, one per
+//! aggregate (the unknowns whose particles fall in one cell of a coarse grid of spacing
+//! H), takes that part out. With Z the n × nc aggregation matrix (Z_ia = 1 if row i is in
+//! aggregate a), E = Zᵀ A Z, Q = Z E⁻¹ Zᵀ and P = I − A Q, the balancing preconditioner
+//!
+//!   M⁻¹_BNN = Pᵀ M⁻¹ P + Q
+//!
+//! (Tang, Nabben, Vuik & Erlangga 2009, "Comparison of two-level preconditioners derived
+//! from deflation, domain decomposition and multigrid methods", J. Sci. Comput. 39, 340)
+//! is symmetric positive definite for SPD A and any SPD one-level preconditioner M (the
+//! Jacobi or block-SGS smoother of [`crate::sparse`]), so plain CG applies, and its
+//! condition number depends on H/l0 instead of L/l0.
+//!
+//! Implementation:
+//! * aggregates are the occupied cells of a grid of spacing H over the unknowns'
+//!   positions, numbered in lexicographic cell order with the axis of largest extent
+//!   slowest ([`Aggregates::by_cells`]), so E has a narrow envelope (about one
+//!   cross-section of cells);
+//! * A Z is assembled as a sparse n × nc matrix (a few entries per row) and transposed, so
+//!   applying P and Pᵀ costs a few entries per row rather than a second product with A;
+//! * E is factored by an envelope (skyline) Cholesky and solved sequentially.
+//!
+//! Every loop is either sequential or a gather that writes only its own row or
+//! aggregate in a fixed order, so results do not depend on the thread count.
+
+use crate::sparse::{CsrMatrix, CHUNK};
+use crate::vecn::Vector;
+use rayon::prelude::*;
+
+/// Assignment of the unknowns of a linear system to aggregates.
+#[derive(Clone, Debug, Default)]
+pub struct Aggregates {
+    /// Aggregate of each unknown (row), in 0..count.
+    pub of_row: Vec<u32>,
+    /// Number of aggregates.
+    pub count: usize,
+    keys: Vec<u64>,
+    uniq: Vec<u64>,
+}
+
+impl Aggregates {
+    /// Group `n` unknowns by the cell of a grid of spacing `h` (m) that holds
+    /// `pos(row)`. Aggregates are numbered in lexicographic cell order, the axis with
+    /// the most cells slowest. Storage is reused from the previous call.
+    pub fn by_cells<const D: usize>(
+        &mut self,
+        n: usize,
+        pos: impl Fn(usize) -> Vector<D> + Sync,
+        h: f64,
+    ) {
+        assert!(h > 0.0, "aggregate cell size must be positive");
+        let mut lo = [f64::INFINITY; D];
+        let mut hi = [f64::NEG_INFINITY; D];
+        for row in 0..n {
+            let x = pos(row);
+            for k in 0..D {
+                lo[k] = lo[k].min(x[k]);
+                hi[k] = hi[k].max(x[k]);
+            }
+        }
+        let mut cells = [1u64; D];
+        for k in 0..D {
+            if n > 0 {
+                cells[k] = ((hi[k] - lo[k]) / h).floor() as u64 + 1;
+            }
+        }
+        // Axis order: most cells first (slowest), so the fastest axes span the smallest
+        // cross-section.
+        let mut order: [usize; D] = std::array::from_fn(|k| k);
+        order.sort_by(|&a, &b| cells[b].cmp(&cells[a]).then(a.cmp(&b)));
+        self.keys.clear();
+        self.keys.extend((0..n).map(|row| {
+            let x = pos(row);
+            let mut key = 0u64;
+            for &k in &order {
+                let c = (((x[k] - lo[k]) / h).floor() as u64).min(cells[k] - 1);
+                key = key * cells[k] + c;
+            }
+            key
+        }));
+        self.uniq.clear();
+        self.uniq.extend_from_slice(&self.keys);
+        self.uniq.sort_unstable();
+        self.uniq.dedup();
+        self.count = self.uniq.len();
+        let uniq = &self.uniq;
+        self.of_row.clear();
+        self.of_row.extend(
+            self.keys
+                .iter()
+                .map(|k| uniq.binary_search(k).expect("key present") as u32),
+        );
+    }
+}
+
+/// The coarse operators of the balancing preconditioner for one matrix, rebuilt for
+/// every solve into reused storage.
+#[derive(Clone, Debug, Default)]
+pub struct CoarseSpace {
+    nc: usize,
+    agg: Vec<u32>,
+    /// Members of each aggregate: rows member[member_ptr[a]..member_ptr[a+1]].
+    member_ptr: Vec<u32>,
+    member: Vec<u32>,
+    /// A Z (n × nc).
+    az: CsrMatrix,
+    /// (A Z)ᵀ by aggregate: (row, value) pairs azt_row/azt_val[azt_ptr[a]..azt_ptr[a+1]].
+    azt_ptr: Vec<u32>,
+    azt_row: Vec<u32>,
+    azt_val: Vec<f64>,
+    /// Envelope Cholesky factor L of E = Zᵀ A Z: row a holds columns first[a]..=a at
+    /// l[l_ptr[a]..l_ptr[a+1]].
+    first: Vec<u32>,
+    l_ptr: Vec<usize>,
+    l: Vec<f64>,
+    c: Vec<f64>,
+    c2: Vec<f64>,
+    s: Vec<f64>,
+}
+
+impl CoarseSpace {
+    /// Number of aggregates of the last build.
+    pub fn len(&self) -> usize {
+        self.nc
+    }
+
+    /// Rows of the matrix of the last build.
+    pub fn rows(&self) -> usize {
+        self.agg.len()
+    }
+
+    /// True if the last build had no aggregates.
+    pub fn is_empty(&self) -> bool {
+        self.nc == 0
+    }
+
+    /// Entries of the factor's envelope (memory and work of the coarse solves).
+    pub fn envelope(&self) -> usize {
+        self.l.len()
+    }
+
+    /// Build the coarse operators of `a` for the aggregation `agg`. Returns false (and
+    /// the caller should fall back to the one-level preconditioner) if E is not positive
+    /// definite, which happens only if A is not.
+    pub fn build(&mut self, a: &CsrMatrix, agg: &Aggregates) -> bool {
+        let n = a.n();
+        assert_eq!(agg.of_row.len(), n);
+        let nc = agg.count;
+        self.nc = nc;
+        self.agg.clear();
+        self.agg.extend_from_slice(&agg.of_row);
+        let of = &self.agg;
+        // Members by counting sort (rows ascending within an aggregate).
+        self.member_ptr.clear();
+        self.member_ptr.resize(nc + 1, 0);
+        for &g in of {
+            self.member_ptr[g as usize + 1] += 1;
+        }
+        for g in 0..nc {
+            self.member_ptr[g + 1] += self.member_ptr[g];
+        }
+        self.member.clear();
+        self.member.resize(n, 0);
+        {
+            let mut next: Vec<u32> = self.member_ptr[..nc].to_vec();
+            for (row, &g) in of.iter().enumerate() {
+                self.member[next[g as usize] as usize] = row as u32;
+                next[g as usize] += 1;
+            }
+        }
+        // A Z: row i sums A's row over the columns of each aggregate.
+        self.az.assemble(n, |i, out| {
+            let (cols, vals) = a.row(i);
+            // Particles are ordered by cell, so consecutive columns mostly share an
+            // aggregate: try the last one first.
+            let mut last = usize::MAX;
+            for (&j, &v) in cols.iter().zip(vals) {
+                let g = of[j as usize];
+                if last < out.len() && out[last].0 == g {
+                    out[last].1 += v;
+                    continue;
+                }
+                match out.iter().position(|e| e.0 == g) {
+                    Some(k) => {
+                        out[k].1 += v;
+                        last = k;
+                    }
+                    None => {
+                        last = out.len();
+                        out.push((g, v));
+                    }
+                }
+            }
+        });
+        // (A Z)ᵀ by counting sort over aggregates (rows ascending).
+        self.azt_ptr.clear();
+        self.azt_ptr.resize(nc + 1, 0);
+        for b in &self.az.blocks {
+            for &g in &b.col {
+                self.azt_ptr[g as usize + 1] += 1;
+            }
+        }
+        for g in 0..nc {
+            self.azt_ptr[g + 1] += self.azt_ptr[g];
+        }
+        let nnz = self.azt_ptr[nc] as usize;
+        self.azt_row.clear();
+        self.azt_row.resize(nnz, 0);
+        self.azt_val.clear();
+        self.azt_val.resize(nnz, 0.0);
+        {
+            let mut next: Vec<u32> = self.azt_ptr[..nc].to_vec();
+            for (c, b) in self.az.blocks.iter().enumerate() {
+                for o in 0..b.row_ptr.len() - 1 {
+                    let row = (c * CHUNK + o) as u32;
+                    for k in b.row_ptr[o] as usize..b.row_ptr[o + 1] as usize {
+                        let g = b.col[k] as usize;
+                        let at = next[g] as usize;
+                        self.azt_row[at] = row;
+                        self.azt_val[at] = b.val[k];
+                        next[g] += 1;
+                    }
+                }
+            }
+        }
+        // E = Zᵀ (A Z), lower envelope: E_ab = Σ_{i ∈ a} (A Z)_ib, b ≤ a. First the
+        // envelope (first column of each row), then the rows, each from its members.
+        let (member_ptr, member, az) = (&self.member_ptr, &self.member, &self.az);
+        let members = |g: usize| &member[member_ptr[g] as usize..member_ptr[g + 1] as usize];
+        self.first.clear();
+        self.first.resize(nc, 0);
+        self.first.par_iter_mut().enumerate().for_each(|(g, f)| {
+            let mut lo = g as u32;
+            for &i in members(g) {
+                let (cols, _) = az.row(i as usize);
+                lo = cols.iter().fold(lo, |m, &b| m.min(b));
+            }
+            *f = lo;
+        });
+        self.l_ptr.clear();
+        self.l_ptr.push(0);
+        for g in 0..nc {
+            let len = g - self.first[g] as usize + 1;
+            self.l_ptr.push(self.l_ptr[g] + len);
+        }
+        self.l.clear();
+        self.l.resize(self.l_ptr[nc], 0.0);
+        {
+            let first = &self.first;
+            let mut rows: Vec<&mut [f64]> = Vec::with_capacity(nc);
+            let mut rest = &mut self.l[..];
+            for g in 0..nc {
+                let (row, tail) = rest.split_at_mut(self.l_ptr[g + 1] - self.l_ptr[g]);
+                rows.push(row);
+                rest = tail;
+            }
+            rows.par_iter_mut().enumerate().for_each(|(g, row)| {
+                let f = first[g] as usize;
+                for &i in members(g) {
+                    let (cols, vals) = az.row(i as usize);
+                    for (&b, &v) in cols.iter().zip(vals) {
+                        let b = b as usize;
+                        if b <= g {
+                            row[b - f] += v;
+                        }
+                    }
+                }
+            });
+        }
+        self.factor()
+    }
+
+    /// In-place envelope Cholesky E = L Lᵀ (row-oriented). False if a pivot is not
+    /// positive.
+    fn factor(&mut self) -> bool {
+        for i in 0..self.nc {
+            let fi = self.first[i] as usize;
+            let (done, rest) = self.l.split_at_mut(self.l_ptr[i]);
+            let row_i = &mut rest[..i - fi + 1];
+            for j in fi..=i {
+                let fj = self.first[j] as usize;
+                let k0 = fi.max(fj);
+                let row_j: &[f64] = if j < i {
+                    &done[self.l_ptr[j]..self.l_ptr[j + 1]]
+                } else {
+                    &[]
+                };
+                let dot: f64 = if j < i {
+                    row_i[k0 - fi..j - fi]
+                        .iter()
+                        .zip(&row_j[k0 - fj..j - fj])
+                        .map(|(p, q)| p * q)
+                        .sum()
+                } else {
+                    row_i[..i - fi].iter().map(|p| p * p).sum()
+                };
+                let s = row_i[j - fi] - dot;
+                row_i[j - fi] = if j < i {
+                    s / row_j[j - fj]
+                } else if s > 0.0 && s.is_finite() {
+                    s.sqrt()
+                } else {
+                    return false;
+                };
+            }
+        }
+        true
+    }
+
+    /// v ← E⁻¹ v by forward and back substitution.
+    fn coarse_solve(first: &[u32], l_ptr: &[usize], l: &[f64], v: &mut [f64]) {
+        let nc = v.len();
+        for i in 0..nc {
+            let fi = first[i] as usize;
+            let row = &l[l_ptr[i]..l_ptr[i + 1]];
+            let mut s = v[i];
+            for k in fi..i {
+                s -= row[k - fi] * v[k];
+            }
+            v[i] = s / row[i - fi];
+        }
+        for i in (0..nc).rev() {
+            let fi = first[i] as usize;
+            let row = &l[l_ptr[i]..l_ptr[i + 1]];
+            v[i] /= row[i - fi];
+            let vi = v[i];
+            for k in fi..i {
+                v[k] -= row[k - fi] * vi;
+            }
+        }
+    }
+
+    /// z = (Pᵀ M⁻¹ P + Q) r, with `smooth(s, z)` applying the one-level preconditioner
+    /// z = M⁻¹ s to whole vectors.
+    pub fn apply(&mut self, r: &[f64], z: &mut [f64], smooth: impl Fn(&[f64], &mut [f64])) {
+        let n = r.len();
+        let Self {
+            nc,
+            agg,
+            member_ptr,
+            member,
+            az,
+            azt_ptr,
+            azt_row,
+            azt_val,
+            first,
+            l_ptr,
+            l,
+            c,
+            c2,
+            s,
+        } = self;
+        let nc = *nc;
+        // e = E⁻¹ Zᵀ r (kept in c).
+        c.clear();
+        c.resize(nc, 0.0);
+        c.par_iter_mut().enumerate().for_each(|(g, cg)| {
+            *cg = member[member_ptr[g] as usize..member_ptr[g + 1] as usize]
+                .iter()
+                .map(|&i| r[i as usize])
+                .sum();
+        });
+        Self::coarse_solve(first, l_ptr, l, c);
+        // s = P r = r − (A Z) e.
+        s.clear();
+        s.resize(n, 0.0);
+        let e = &c[..];
+        s.par_chunks_mut(CHUNK)
+            .zip(az.blocks.par_iter())
+            .enumerate()
+            .for_each(|(blk, (sc, b))| {
+                let base = blk * CHUNK;
+                for o in 0..sc.len() {
+                    let mut acc = r[base + o];
+                    for k in b.row_ptr[o] as usize..b.row_ptr[o + 1] as usize {
+                        acc -= b.val[k] * e[b.col[k] as usize];
+                    }
+                    sc[o] = acc;
+                }
+            });
+        // y = M⁻¹ P r (into z).
+        smooth(s, z);
+        // e2 = E⁻¹ (A Z)ᵀ y.
+        c2.clear();
+        c2.resize(nc, 0.0);
+        {
+            let y = &*z;
+            c2.par_iter_mut().enumerate().for_each(|(g, cg)| {
+                let (lo, hi) = (azt_ptr[g] as usize, azt_ptr[g + 1] as usize);
+                *cg = azt_row[lo..hi]
+                    .iter()
+                    .zip(&azt_val[lo..hi])
+                    .map(|(&i, &v)| v * y[i as usize])
+                    .sum();
+            });
+        }
+        Self::coarse_solve(first, l_ptr, l, c2);
+        // z = Pᵀ y + Q r = y − Z e2 + Z e.
+        let (e, e2, agg) = (&c[..], &c2[..], &agg[..]);
+        z.par_chunks_mut(CHUNK).enumerate().for_each(|(blk, zc)| {
+            let base = blk * CHUNK;
+            for (o, zi) in zc.iter_mut().enumerate() {
+                let g = agg[base + o] as usize;
+                *zi += e[g] - e2[g];
+            }
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_number_aggregates_with_the_longest_axis_slowest() {
+        // 4 × 2 points, spacing 1, cells of 2: x has 2 cells, y 1 → 2 aggregates.
+        let pts: Vec<[f64; 2]> = (0..8).map(|k| [(k % 4) as f64, (k / 4) as f64]).collect();
+        let mut a = Aggregates::default();
+        a.by_cells(8, |i| pts[i], 2.0);
+        assert_eq!(a.count, 2);
+        assert_eq!(a.of_row, vec![0, 0, 1, 1, 0, 0, 1, 1]);
+        // 2 × 6 points, cells of 1: y (6 cells) is the slow axis.
+        let pts: Vec<[f64; 2]> = (0..12).map(|k| [(k % 2) as f64, (k / 2) as f64]).collect();
+        a.by_cells(12, |i| pts[i], 1.0);
+        assert_eq!(a.count, 12);
+        assert_eq!(a.of_row, (0..12).collect::<Vec<u32>>());
+    }
+
+    #[test]
+    fn envelope_cholesky_solves_the_coarse_system() {
+        // Dense SPD matrix through the aggregation identity (each row its own aggregate):
+        // E = A, so E⁻¹ A x = x.
+        let n = 40;
+        let a = CsrMatrix::from_rows(n, |i, row| {
+            for j in i.saturating_sub(3)..(i + 4).min(n) {
+                let v = if i == j {
+                    4.0
+                } else {
+                    -0.5 / (1 + i.abs_diff(j)) as f64
+                };
+                row.push((j as u32, v));
+            }
+        });
+        let agg = Aggregates {
+            of_row: (0..n as u32).collect(),
+            count: n,
+            ..Default::default()
+        };
+        let mut cs = CoarseSpace::default();
+        assert!(cs.build(&a, &agg));
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).cos()).collect();
+        let mut b = vec![0.0; n];
+        a.spmv(&x, &mut b);
+        CoarseSpace::coarse_solve(&cs.first, &cs.l_ptr, &cs.l, &mut b);
+        for (p, q) in b.iter().zip(&x) {
+            assert!((p - q).abs() < 1e-12, "{p} vs {q}");
+        }
+    }
+}

@@ -20,8 +20,10 @@
 //!   positions, numbered in lexicographic cell order with the axis of largest extent
 //!   slowest ([`Aggregates::by_cells`]), so E has a narrow envelope (about one
 //!   cross-section of cells);
-//! * A Z is assembled as a sparse n × nc matrix (a few entries per row) and transposed, so
-//!   applying P and Pᵀ costs a few entries per row rather than a second product with A;
+//! * A Z is assembled as a sparse n × nc matrix (a few entries per row), so applying P
+//!   and Pᵀ costs a few entries per row rather than a second product with A; (A Z)ᵀ y is
+//!   summed per row block into one partial coarse vector per block, and the partials are
+//!   added in block order (no stored transpose);
 //! * E is factored by an envelope (skyline) Cholesky and solved sequentially.
 //!
 //! Every loop is either sequential or a gather that writes only its own row or
@@ -108,10 +110,8 @@ pub struct CoarseSpace {
     member: Vec<u32>,
     /// A Z (n × nc).
     az: CsrMatrix,
-    /// (A Z)ᵀ by aggregate: (row, value) pairs azt_row/azt_val[azt_ptr[a]..azt_ptr[a+1]].
-    azt_ptr: Vec<u32>,
-    azt_row: Vec<u32>,
-    azt_val: Vec<f64>,
+    /// Per-block partial sums of (A Z)ᵀ y, nc per row block of `az`.
+    partial: Vec<f64>,
     /// Envelope Cholesky factor L of E = Zᵀ A Z: row a holds columns first[a]..=a at
     /// l[l_ptr[a]..l_ptr[a+1]].
     first: Vec<u32>,
@@ -196,37 +196,6 @@ impl CoarseSpace {
                 }
             }
         });
-        // (A Z)ᵀ by counting sort over aggregates (rows ascending).
-        self.azt_ptr.clear();
-        self.azt_ptr.resize(nc + 1, 0);
-        for b in &self.az.blocks {
-            for &g in &b.col {
-                self.azt_ptr[g as usize + 1] += 1;
-            }
-        }
-        for g in 0..nc {
-            self.azt_ptr[g + 1] += self.azt_ptr[g];
-        }
-        let nnz = self.azt_ptr[nc] as usize;
-        self.azt_row.clear();
-        self.azt_row.resize(nnz, 0);
-        self.azt_val.clear();
-        self.azt_val.resize(nnz, 0.0);
-        {
-            let mut next: Vec<u32> = self.azt_ptr[..nc].to_vec();
-            for (c, b) in self.az.blocks.iter().enumerate() {
-                for o in 0..b.row_ptr.len() - 1 {
-                    let row = (c * CHUNK + o) as u32;
-                    for k in b.row_ptr[o] as usize..b.row_ptr[o + 1] as usize {
-                        let g = b.col[k] as usize;
-                        let at = next[g] as usize;
-                        self.azt_row[at] = row;
-                        self.azt_val[at] = b.val[k];
-                        next[g] += 1;
-                    }
-                }
-            }
-        }
         // E = Zᵀ (A Z), lower envelope: E_ab = Σ_{i ∈ a} (A Z)_ib, b ≤ a. First the
         // envelope (first column of each row), then the rows, each from its members.
         let (member_ptr, member, az) = (&self.member_ptr, &self.member, &self.az);
@@ -344,9 +313,7 @@ impl CoarseSpace {
             member_ptr,
             member,
             az,
-            azt_ptr,
-            azt_row,
-            azt_val,
+            partial,
             first,
             l_ptr,
             l,
@@ -384,19 +351,33 @@ impl CoarseSpace {
             });
         // y = M⁻¹ P r (into z).
         smooth(s, z);
-        // e2 = E⁻¹ (A Z)ᵀ y.
+        // e2 = E⁻¹ (A Z)ᵀ y: per-block partials, added in block order.
+        let nb = az.blocks.len();
+        partial.clear();
+        partial.resize(nb * nc, 0.0);
+        {
+            let y = &*z;
+            partial
+                .par_chunks_mut(nc)
+                .zip(az.blocks.par_iter())
+                .enumerate()
+                .for_each(|(blk, (pc, b))| {
+                    let base = blk * CHUNK;
+                    for o in 0..b.row_ptr.len() - 1 {
+                        let yi = y[base + o];
+                        for k in b.row_ptr[o] as usize..b.row_ptr[o + 1] as usize {
+                            pc[b.col[k] as usize] += b.val[k] * yi;
+                        }
+                    }
+                });
+        }
         c2.clear();
         c2.resize(nc, 0.0);
         {
-            let y = &*z;
-            c2.par_iter_mut().enumerate().for_each(|(g, cg)| {
-                let (lo, hi) = (azt_ptr[g] as usize, azt_ptr[g + 1] as usize);
-                *cg = azt_row[lo..hi]
-                    .iter()
-                    .zip(&azt_val[lo..hi])
-                    .map(|(&i, &v)| v * y[i as usize])
-                    .sum();
-            });
+            let partial = &partial[..];
+            c2.par_iter_mut()
+                .enumerate()
+                .for_each(|(g, cg)| *cg = (0..nb).map(|b| partial[b * nc + g]).sum());
         }
         Self::coarse_solve(first, l_ptr, l, c2);
         // z = Pᵀ y + Q r = y − Z e2 + Z e.

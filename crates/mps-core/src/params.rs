@@ -116,8 +116,8 @@ pub struct PpeParams {
     pub clamp_negative: bool,
     /// Two-level preconditioning of the CG solve ([`crate::coarse`]): size of the
     /// coarse cells that group the unknowns into aggregates, in units of l0; 0 = the
-    /// one-level preconditioner only, else 2 to 1000 (default 4: PPE iterations of the
-    /// peer dam break 191 → 15 per step, docs/benchmarks.md).
+    /// one-level preconditioner only, else 2 to 1000 (default 5: PPE iterations of the
+    /// peer dam break 217 → 18 per step, docs/benchmarks.md).
     pub coarse_cell: f64,
 }
 
@@ -132,7 +132,7 @@ impl Default for PpeParams {
             compressibility: 1e-9,
             laplacian: LaplacianKind::HigherOrder,
             clamp_negative: true,
-            coarse_cell: 4.0,
+            coarse_cell: 5.0,
         }
     }
 }
@@ -184,8 +184,10 @@ pub struct ViscousParams {
     /// particles deep gets worse (4.7 → 6.6 %), the 2-D heap better (−3.0 → −1.3 %).
     pub moment_corrected: bool,
     /// Two-level preconditioning of the CG solves ([`crate::coarse`]): coarse cell size
-    /// in units of l0; 0 = one-level only, else 2 to 1000 (default 4: viscous iterations
-    /// of the bleeding test 323 → 57 per step, docs/benchmarks.md).
+    /// in units of l0; 0 = one-level only, else 2 to 1000 (default 5: viscous iterations
+    /// of the bleeding test 323 → 57 per step at 4 l0, docs/benchmarks.md). Used only in steps
+    /// whose diffusion number max μΔt/(ρ l0²) exceeds
+    /// [`crate::viscous::TWO_LEVEL_MIN_DIFFUSION`] (not for water).
     pub coarse_cell: f64,
 }
 
@@ -210,7 +212,7 @@ impl Default for ViscousParams {
             incremental_pressure: true,
             wall_viscosity: WallViscosityModel::WallShear,
             moment_corrected: true,
-            coarse_cell: 4.0,
+            coarse_cell: 5.0,
         }
     }
 }

@@ -438,6 +438,8 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         }
+        // Freed before the PPE, the step's memory peak.
+        drop(pressure_accel);
 
         // Predictor x* = xⁿ + Δt u* (walls move with their prescribed velocity).
         let t = Instant::now();
@@ -482,6 +484,7 @@ impl<const D: usize> Simulation<D> {
         })?;
         tm.assembly_s += pinfo.assembly_s;
         tm.ppe_s += pinfo.solve_s;
+        drop(div);
 
         // 6. Pressure gradient at x* and correction.
         let t = Instant::now();

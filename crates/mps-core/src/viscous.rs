@@ -128,6 +128,10 @@ fn harmonic(a: f64, b: f64) -> f64 {
     }
 }
 
+/// Smallest diffusion number max μΔt/(ρ l0²) at which the viscous solve uses the
+/// two-level preconditioner (when `coarse_cell` > 0).
+pub const TWO_LEVEL_MIN_DIFFUSION: f64 = 1.0;
+
 /// Returns u* for all particles (walls keep their prescribed velocity).
 pub fn solve<const D: usize>(
     st: &Stencil<D>,
@@ -274,7 +278,19 @@ pub fn solve<const D: usize>(
         max_iter: params.max_iter,
         precond: params.precond,
     };
-    let coarse_cell = params.coarse_cell;
+    // The coarse space pays only for a stiff system: the matrix's condition number grows
+    // with the diffusion number μΔt/(ρ l0²), and below 1 Jacobi-CG converges in a few
+    // iterations (water: ~2) while the coarse build would cost more than it saves.
+    let l0 = st.consts.l0;
+    let diffusion = fluid
+        .iter()
+        .map(|&i| input.viscosity[i] * dt / (input.density[i] * l0 * l0))
+        .fold(0.0, f64::max);
+    let coarse_cell = if diffusion > TWO_LEVEL_MIN_DIFFUSION {
+        params.coarse_cell
+    } else {
+        0.0
+    };
     if coarse_cell > 0.0 {
         aggregates.by_cells(m, |row| st.pos[fluid[row]], coarse_cell * st.consts.l0);
     }

@@ -68,16 +68,20 @@ enum Command {
 /// (Measured 2026-12-17: a 32 MiB threshold with a 64 MiB trim threshold removes the
 /// page faults of those arrays, 1.10× on the peer benchmark, but the heap then holds the
 /// flow test's quarter model at 55.7 MB = 1.00 KiB/particle, over the budget; the big
-/// structures are reused by the solver instead, docs/decisions.md.)
+/// structures are reused by the solver instead, docs/decisions.md.) One arena for all
+/// threads: with one per rayon worker the freed per-step arrays sat in three heaps, and
+/// the peer benchmark's peak RSS was 3.2 MB (13 %) higher at the same speed.
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 fn tune_allocator() {
     extern "C" {
         fn mallopt(param: i32, value: i32) -> i32;
     }
     const M_MMAP_THRESHOLD: i32 = -3;
+    const M_ARENA_MAX: i32 = -8;
     // SAFETY: mallopt only adjusts allocator tunables; called before any threads start.
     unsafe {
         mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+        mallopt(M_ARENA_MAX, 1);
     }
 }
 

@@ -29,7 +29,7 @@
 //! Every loop is either sequential or a gather that writes only its own row or
 //! aggregate in a fixed order, so results do not depend on the thread count.
 
-use crate::sparse::{CsrMatrix, CHUNK};
+use crate::sparse::{reserve_total, CsrMatrix, CHUNK};
 use crate::vecn::Vector;
 use rayon::prelude::*;
 
@@ -75,6 +75,7 @@ impl Aggregates {
         let mut order: [usize; D] = std::array::from_fn(|k| k);
         order.sort_by(|&a, &b| cells[b].cmp(&cells[a]).then(a.cmp(&b)));
         self.keys.clear();
+        reserve_total(&mut self.keys, n);
         self.keys.extend((0..n).map(|row| {
             let x = pos(row);
             let mut key = 0u64;
@@ -85,12 +86,14 @@ impl Aggregates {
             key
         }));
         self.uniq.clear();
+        reserve_total(&mut self.uniq, n);
         self.uniq.extend_from_slice(&self.keys);
         self.uniq.sort_unstable();
         self.uniq.dedup();
         self.count = self.uniq.len();
         let uniq = &self.uniq;
         self.of_row.clear();
+        reserve_total(&mut self.of_row, n);
         self.of_row.extend(
             self.keys
                 .iter()
@@ -152,10 +155,12 @@ impl CoarseSpace {
         let nc = agg.count;
         self.nc = nc;
         self.agg.clear();
+        reserve_total(&mut self.agg, n);
         self.agg.extend_from_slice(&agg.of_row);
         let of = &self.agg;
         // Members by counting sort (rows ascending within an aggregate).
         self.member_ptr.clear();
+        reserve_total(&mut self.member_ptr, nc + 1);
         self.member_ptr.resize(nc + 1, 0);
         for &g in of {
             self.member_ptr[g as usize + 1] += 1;
@@ -164,6 +169,7 @@ impl CoarseSpace {
             self.member_ptr[g + 1] += self.member_ptr[g];
         }
         self.member.clear();
+        reserve_total(&mut self.member, n);
         self.member.resize(n, 0);
         {
             let mut next: Vec<u32> = self.member_ptr[..nc].to_vec();
@@ -201,6 +207,7 @@ impl CoarseSpace {
         let (member_ptr, member, az) = (&self.member_ptr, &self.member, &self.az);
         let members = |g: usize| &member[member_ptr[g] as usize..member_ptr[g + 1] as usize];
         self.first.clear();
+        reserve_total(&mut self.first, nc);
         self.first.resize(nc, 0);
         self.first.par_iter_mut().enumerate().for_each(|(g, f)| {
             let mut lo = g as u32;
@@ -211,12 +218,14 @@ impl CoarseSpace {
             *f = lo;
         });
         self.l_ptr.clear();
+        reserve_total(&mut self.l_ptr, nc + 1);
         self.l_ptr.push(0);
         for g in 0..nc {
             let len = g - self.first[g] as usize + 1;
             self.l_ptr.push(self.l_ptr[g] + len);
         }
         self.l.clear();
+        reserve_total(&mut self.l, self.l_ptr[nc]);
         self.l.resize(self.l_ptr[nc], 0.0);
         {
             let first = &self.first;
@@ -324,6 +333,7 @@ impl CoarseSpace {
         let nc = *nc;
         // e = E⁻¹ Zᵀ r (kept in c).
         c.clear();
+        reserve_total(c, nc);
         c.resize(nc, 0.0);
         c.par_iter_mut().enumerate().for_each(|(g, cg)| {
             *cg = member[member_ptr[g] as usize..member_ptr[g + 1] as usize]
@@ -334,6 +344,7 @@ impl CoarseSpace {
         Self::coarse_solve(first, l_ptr, l, c);
         // s = P r = r − (A Z) e.
         s.clear();
+        reserve_total(s, n);
         s.resize(n, 0.0);
         let e = &c[..];
         s.par_chunks_mut(CHUNK)
@@ -354,6 +365,7 @@ impl CoarseSpace {
         // e2 = E⁻¹ (A Z)ᵀ y: per-block partials, added in block order.
         let nb = az.blocks.len();
         partial.clear();
+        reserve_total(partial, nb * nc);
         partial.resize(nb * nc, 0.0);
         {
             let y = &*z;
@@ -372,6 +384,7 @@ impl CoarseSpace {
                 });
         }
         c2.clear();
+        reserve_total(c2, nc);
         c2.resize(nc, 0.0);
         {
             let partial = &partial[..];

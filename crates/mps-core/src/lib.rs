@@ -4,7 +4,7 @@
 //! generic dimension `D`): structure-of-arrays particles, cell-linked-list neighbours,
 //! MPS operators (number density, corrected gradient, higher-order Laplacian, strain
 //! rate), an implicit viscous step with per-particle viscosity, a pressure Poisson
-//! equation solved by Jacobi-preconditioned CG, free surfaces, walls (fixed, moving,
+//! equation solved by two-level preconditioned CG, free surfaces, walls (fixed, moving,
 //! no-slip / free-slip), particle shifting, adaptive time stepping and I/O (VTU/PVD, CSV,
 //! checkpoints). It knows nothing about cement: materials enter through the
 //! [`rheology::Rheology`] trait.

@@ -10,7 +10,8 @@
 //! 2010 mixed source; α the artificial compressibility). Free-surface
 //! particles and walls far from the fluid are Dirichlet p = 0; dummy particles do not
 //! take part. With ⟨∇²p⟩_i = Σ_j a_ij (p_j − p_i) the matrix −(Laplacian) + α ρ/Δt² is
-//! symmetric positive definite, solved by preconditioned CG (Jacobi by default) warm-started from the
+//! symmetric positive definite, solved by preconditioned CG (Jacobi with the two-level
+//! coarse correction of [`crate::coarse`] by default) warm-started from the
 //! previous pressure.
 
 use crate::operators::{LaplacianCoef, Stencil};

@@ -1,5 +1,6 @@
 //! Sparse symmetric matrices (blocked CSR) and a preconditioned conjugate-gradient solver
-//! (Jacobi or block symmetric Gauss–Seidel).
+//! (Jacobi or block symmetric Gauss–Seidel, optionally with the two-level coarse
+//! correction of [`crate::coarse`]).
 //!
 //! All reductions (dot products) are computed over fixed chunks of [`CHUNK`] rows whose
 //! partial sums are added in chunk order, so results are bit-identical for any number of
@@ -90,6 +91,7 @@ impl CsrMatrix {
     /// Diagonal entries into `d` (resized to n; 0 where absent).
     pub fn diagonal_into(&self, d: &mut Vec<f64>) {
         d.clear();
+        reserve_total(d, self.n);
         d.resize(self.n, 0.0);
         for (c, b) in self.blocks.iter().enumerate() {
             let base = c * CHUNK;
@@ -157,6 +159,15 @@ pub(crate) fn refill_blocks<B: Default + Send>(
 pub(crate) fn grow_by_eighth<T>(v: &mut Vec<T>, extra: usize) {
     if v.len() + extra > v.capacity() {
         v.reserve_exact(extra.max(v.capacity() / 8).max(64));
+    }
+}
+
+/// Make room for `n` elements in total; when the vector must grow, it grows to n plus an
+/// eighth instead of doubling (work vectors refilled every step stay within about 12 %
+/// of the largest size needed).
+pub(crate) fn reserve_total<T>(v: &mut Vec<T>, n: usize) {
+    if n > v.capacity() {
+        v.reserve_exact(n + n / 8 - v.len());
     }
 }
 
@@ -413,6 +424,7 @@ fn pcg_impl(
     let diag = &diag[..];
     for v in [&mut *r, &mut *z, &mut *q] {
         v.clear();
+        reserve_total(v, n);
         v.resize(n, 0.0);
     }
     a.spmv(x, r);
@@ -426,6 +438,7 @@ fn pcg_impl(
         smooth(r, z);
     }
     p.clear();
+    reserve_total(p, n);
     p.resize(n, 0.0);
     // β = 0 in the first iteration makes p = z, q = A z.
     let mut beta = 0.0;

@@ -14,8 +14,9 @@
 //! particle's distance in front of it (≥ 0.1 l0). The pair term becomes
 //! b_ij (1 + d_j/d_i)(u_w − u_i): a larger positive coefficient, so the matrix stays SPD. The matrix is
 //! symmetric and strictly diagonally dominant, hence SPD for any μ ratio and any Δt —
-//! there is no viscous time-step limit. Each component is solved by Jacobi-PCG,
-//! warm-started from uⁿ + Δt g.
+//! there is no viscous time-step limit. Each component is solved by preconditioned CG
+//! (Jacobi, plus the two-level coarse correction of [`crate::coarse`] when the step's
+//! diffusion number max μΔt/(ρ l0²) exceeds 1), warm-started from uⁿ + Δt g.
 
 use crate::operators::{LaplacianCoef, Stencil};
 use crate::params::{ViscousParams, WallSlip};

@@ -126,24 +126,9 @@ pub struct CoarseSpace {
 }
 
 impl CoarseSpace {
-    /// Number of aggregates of the last build.
-    pub fn len(&self) -> usize {
-        self.nc
-    }
-
     /// Rows of the matrix of the last build.
     pub fn rows(&self) -> usize {
         self.agg.len()
-    }
-
-    /// True if the last build had no aggregates.
-    pub fn is_empty(&self) -> bool {
-        self.nc == 0
-    }
-
-    /// Entries of the factor's envelope (memory and work of the coarse solves).
-    pub fn envelope(&self) -> usize {
-        self.l.len()
     }
 
     /// Build the coarse operators of `a` for the aggregation `agg`. Returns false (and
@@ -259,32 +244,22 @@ impl CoarseSpace {
             let fi = self.first[i] as usize;
             let (done, rest) = self.l.split_at_mut(self.l_ptr[i]);
             let row_i = &mut rest[..i - fi + 1];
-            for j in fi..=i {
+            for j in fi..i {
                 let fj = self.first[j] as usize;
                 let k0 = fi.max(fj);
-                let row_j: &[f64] = if j < i {
-                    &done[self.l_ptr[j]..self.l_ptr[j + 1]]
-                } else {
-                    &[]
-                };
-                let dot: f64 = if j < i {
-                    row_i[k0 - fi..j - fi]
-                        .iter()
-                        .zip(&row_j[k0 - fj..j - fj])
-                        .map(|(p, q)| p * q)
-                        .sum()
-                } else {
-                    row_i[..i - fi].iter().map(|p| p * p).sum()
-                };
-                let s = row_i[j - fi] - dot;
-                row_i[j - fi] = if j < i {
-                    s / row_j[j - fj]
-                } else if s > 0.0 && s.is_finite() {
-                    s.sqrt()
-                } else {
-                    return false;
-                };
+                let row_j = &done[self.l_ptr[j]..self.l_ptr[j + 1]];
+                let dot: f64 = row_i[k0 - fi..j - fi]
+                    .iter()
+                    .zip(&row_j[k0 - fj..j - fj])
+                    .map(|(p, q)| p * q)
+                    .sum();
+                row_i[j - fi] = (row_i[j - fi] - dot) / row_j[j - fj];
             }
+            let pivot = row_i[i - fi] - row_i[..i - fi].iter().map(|p| p * p).sum::<f64>();
+            if !(pivot > 0.0 && pivot.is_finite()) {
+                return false;
+            }
+            row_i[i - fi] = pivot.sqrt();
         }
         true
     }

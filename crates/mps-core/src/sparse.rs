@@ -547,6 +547,15 @@ fn pcg_impl(
 mod tests {
     use super::*;
 
+    /// Run `f` in a pool of `threads` rayon threads.
+    fn on_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(f)
+    }
+
     /// 1-D Laplacian with Dirichlet ends plus a shift: SPD, known solution.
     fn lap1d(n: usize, shift: f64) -> CsrMatrix {
         CsrMatrix::from_rows(n, |i, row| {
@@ -727,19 +736,13 @@ mod tests {
         assert_eq!(i1, i2);
         assert_eq!(y1, y2);
         // Same bits on 1 and 2 threads.
-        let solve = |t: usize| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build()
-                .unwrap()
-                .install(|| {
-                    let mut x = vec![0.0; n];
-                    let mut w = CgWorkspace::default();
-                    pcg_two_level(&a, &b, &mut x, &p, &mut w, Coarse::Build(&agg)).unwrap();
-                    x
-                })
+        let solve = || {
+            let mut x = vec![0.0; n];
+            let mut w = CgWorkspace::default();
+            pcg_two_level(&a, &b, &mut x, &p, &mut w, Coarse::Build(&agg)).unwrap();
+            x
         };
-        assert_eq!(solve(1), solve(2));
+        assert_eq!(on_threads(1, solve), on_threads(2, solve));
     }
 
     #[test]
@@ -766,16 +769,8 @@ mod tests {
         let v: Vec<f64> = (0..100_000)
             .map(|i| ((i * 7919) % 1000) as f64 * 1e-3 + 1e-9)
             .collect();
-        let d1 = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap()
-            .install(|| dot(&v, &v));
-        let d2 = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap()
-            .install(|| dot(&v, &v));
+        let d1 = on_threads(1, || dot(&v, &v));
+        let d2 = on_threads(2, || dot(&v, &v));
         assert_eq!(d1.to_bits(), d2.to_bits());
     }
 }

@@ -283,11 +283,14 @@ pub fn solve<const D: usize>(
     // with the diffusion number μΔt/(ρ l0²), and below 1 Jacobi-CG converges in a few
     // iterations (water: ~2) while the coarse build would cost more than it saves.
     let l0 = st.consts.l0;
-    let diffusion = fluid
-        .iter()
-        .map(|&i| input.viscosity[i] * dt / (input.density[i] * l0 * l0))
-        .fold(0.0, f64::max);
-    let coarse_cell = if diffusion > TWO_LEVEL_MIN_DIFFUSION {
+    let stiff = || {
+        fluid
+            .iter()
+            .map(|&i| input.viscosity[i] * dt / (input.density[i] * l0 * l0))
+            .fold(0.0, f64::max)
+            > TWO_LEVEL_MIN_DIFFUSION
+    };
+    let coarse_cell = if params.coarse_cell > 0.0 && stiff() {
         params.coarse_cell
     } else {
         0.0

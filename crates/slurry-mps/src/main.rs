@@ -3,8 +3,6 @@
 
 mod commands;
 mod common;
-mod plot;
-mod report;
 
 use clap::{Parser, Subcommand};
 

@@ -3,8 +3,8 @@
 
 use crate::commands::montecarlo::{stats_json, UncertaintyArgs};
 use crate::common::{write_csv, write_summary};
-use crate::plot::{Figure, Histogram, LineChart, Series};
-use crate::report::{Align, Report, Table};
+use slurry_plot::plot::{Figure, Histogram, LineChart, Series};
+use slurry_plot::report::{Align, Report, Table};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde::Deserialize;

@@ -3,7 +3,7 @@
 //! spread and stoppage time, by repeated 3-D MPS runs (`slurry::inverse`).
 
 use crate::common::progress;
-use crate::plot::{Figure, LineChart, Series};
+use slurry_plot::plot::{Figure, LineChart, Series};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use indicatif::ProgressBar;
@@ -548,7 +548,7 @@ pub fn figures(dir: &Path, targets: &[Target], outs: &[Outcome]) -> Result<[Stri
                 Series::new(
                     format!("{case} MPS inverse"),
                     tau,
-                    crate::plot::SeriesStyle::LineMarkers,
+                    slurry_plot::plot::SeriesStyle::LineMarkers,
                 )
                 .y_err(tau_err),
             );
@@ -556,7 +556,7 @@ pub fn figures(dir: &Path, targets: &[Target], outs: &[Outcome]) -> Result<[Stri
                 Series::new(
                     format!("{case} MPS inverse"),
                     eta,
-                    crate::plot::SeriesStyle::LineMarkers,
+                    slurry_plot::plot::SeriesStyle::LineMarkers,
                 )
                 .y_err(eta_err),
             );

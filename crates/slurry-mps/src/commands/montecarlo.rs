@@ -2,7 +2,7 @@
 //! models (1-D bleeding, analytic thin-layer flow spread, working time).
 
 use crate::common::{write_csv, write_summary};
-use crate::plot::{Figure, Histogram};
+use slurry_plot::plot::{Figure, Histogram};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::{json, Value};

@@ -12,8 +12,8 @@ use crate::commands::invert::{
     run_batch, table8_at, table8_csv, Batch, Counted, Outcome,
 };
 use crate::common::{progress, write_summary};
-use crate::plot::{Figure, LineChart, ScatterMap, Series, SeriesStyle};
-use crate::report::{Align, Report, Table};
+use slurry_plot::plot::{Figure, LineChart, ScatterMap, Series, SeriesStyle};
+use slurry_plot::report::{Align, Report, Table};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::ProgressBar;

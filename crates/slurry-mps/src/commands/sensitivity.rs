@@ -2,7 +2,7 @@
 //! bleeding to τy, η, γ̇c and the settling diameter, beside the paper's §5.5 ranges.
 
 use crate::common::{progress, write_summary};
-use crate::plot::{BarChart, Figure};
+use slurry_plot::plot::{BarChart, Figure};
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use serde_json::{json, Value};

@@ -242,3 +242,12 @@ impl From<ViscosityArg> for slurry::bleed1d::ViscosityHistory {
         }
     }
 }
+
+#[allow(dead_code)] // until the commands call the study API (issue 15)
+/// A study progress callback that drives `pb` (position in per mille of the bar's 1000).
+pub fn bar_callback(pb: &ProgressBar) -> impl Fn(slurry::study::ProgressEvent) + Sync + '_ {
+    move |e| {
+        pb.set_position((e.fraction.clamp(0.0, 1.0) * 1000.0).round() as u64);
+        pb.set_message(e.message);
+    }
+}

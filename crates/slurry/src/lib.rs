@@ -50,9 +50,10 @@
 //! * [`sensitivity`]: one-at-a-time sensitivity of spread, stoppage time and bleeding
 //!   to τy, η, γ̇c and the settling diameter (MPS runs cached on disk).
 //!
-//! Planned (not here yet): the JHS A 313 flow test and
-//! the JSCE F 522 bleeding test set-ups, and the inverse analysis that fits
-//! yield stress and plastic viscosity to measured spread and stoppage time.
+//! * [`flow_test`]: the JHS A 313 cylinder flow test as a 3-D (or 2-D) MPS model:
+//!   set-up, cylinder lift, spread and stop-time measurements.
+//! * [`study`]: the study as a library API (reproduce, assess, the inversion batch, the
+//!   paper's fits), each with an options struct, a progress callback and a typed result.
 //!
 //! ## Units
 //!
@@ -86,6 +87,7 @@ pub mod paper;
 pub mod rheology;
 pub mod sensitivity;
 pub mod settling;
+pub mod study;
 pub mod temperature;
 pub mod uncertainty;
 pub mod working_time;

@@ -3,8 +3,6 @@
 
 use crate::commands::montecarlo::{stats_json, UncertaintyArgs};
 use crate::common::{write_csv, write_summary};
-use slurry_plot::plot::{Figure, Histogram, LineChart, Series};
-use slurry_plot::report::{Align, Report, Table};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde::Deserialize;
@@ -17,6 +15,8 @@ use slurry::uncertainty::{
     analytic_spread_mm, analytic_yield_stress_pa, bleeding_diameter_exponent, bleeding_fast,
     probability, run_monte_carlo, stats, working_time_min, CaseModel,
 };
+use slurry_plot::plot::{Figure, Histogram, LineChart, Series};
+use slurry_plot::report::{Align, Report, Table};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -3,7 +3,6 @@
 //! spread and stoppage time, by repeated 3-D MPS runs (`slurry::inverse`).
 
 use crate::common::progress;
-use slurry_plot::plot::{Figure, LineChart, Series};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use indicatif::ProgressBar;
@@ -17,6 +16,7 @@ use slurry::inverse::{
 use slurry::mix::paper_case;
 use slurry::paper::paper;
 use slurry::rheology::RheologyParams;
+use slurry_plot::plot::{Figure, LineChart, Series};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;

@@ -2,7 +2,6 @@
 //! models (1-D bleeding, analytic thin-layer flow spread, working time).
 
 use crate::common::{write_csv, write_summary};
-use slurry_plot::plot::{Figure, Histogram};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::{json, Value};
@@ -17,6 +16,7 @@ use slurry::uncertainty::{
     analytic_spread_mm, bleeding_diameter_exponent, normal_cdf, run_monte_carlo, stats, CaseModel,
     MonteCarloRun, Scaled, Stats, UncertaintySpec,
 };
+use slurry_plot::plot::{Figure, Histogram};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

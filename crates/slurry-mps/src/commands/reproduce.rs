@@ -12,8 +12,6 @@ use crate::commands::invert::{
     run_batch, table8_at, table8_csv, Batch, Counted, Outcome,
 };
 use crate::common::{progress, write_summary};
-use slurry_plot::plot::{Figure, LineChart, ScatterMap, Series, SeriesStyle};
-use slurry_plot::report::{Align, Report, Table};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::ProgressBar;
@@ -34,6 +32,8 @@ use slurry::inverse::{FlowModel, InverseOptions, MpsFlowModel, RunCache};
 use slurry::mix::paper_case;
 use slurry::paper::paper;
 use slurry::working_time::{working_time, SpreadCurve, WorkingTimeOptions, DEFAULT_THRESHOLD_MM};
+use slurry_plot::plot::{Figure, LineChart, ScatterMap, Series, SeriesStyle};
+use slurry_plot::report::{Align, Report, Table};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicUsize;
 use std::time::Instant;

@@ -2,7 +2,6 @@
 //! bleeding to τy, η, γ̇c and the settling diameter, beside the paper's §5.5 ranges.
 
 use crate::common::{progress, write_summary};
-use slurry_plot::plot::{BarChart, Figure};
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use serde_json::{json, Value};
@@ -12,6 +11,7 @@ use slurry::sensitivity::{
     run_sensitivity, FlowChoice, Parameter, SensitivityRow, SensitivitySpec,
 };
 use slurry::uncertainty::CaseModel;
+use slurry_plot::plot::{BarChart, Figure};
 use std::path::PathBuf;
 use std::time::Instant;
 

@@ -12,7 +12,7 @@ except columns whose header names a wall time.
 """
 import json, math, os, sys
 
-SKIP = ("wall_time", "cpu_time", "elapsed", "particle_steps_per_s", "cache_dir", "cache_hits",
+SKIP = ("wall_time", "time_split", "cpu_time", "elapsed", "particle_steps_per_s", "cache_dir", "cache_hits",
         "simulations", "cached", "out_dir", "threads", "generated", "path", "dir", "rss")
 
 

@@ -1,7 +1,7 @@
 //! Typed errors of a simulation run.
 
+use crate::linalg::SolverError;
 use crate::params::ParamError;
-use crate::sparse::SolverError;
 use thiserror::Error;
 
 /// Why a simulation stopped.

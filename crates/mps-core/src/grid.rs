@@ -237,7 +237,7 @@ impl NeighbourList {
         let r2max = radius * radius;
         let r2in = inner_radius.min(radius).powi(2);
         let n = pos.len();
-        crate::sparse::refill_blocks(&mut self.blocks, n, CHUNK, |lo, hi, b| {
+        crate::linalg::refill_blocks(&mut self.blocks, n, CHUNK, |lo, hi, b| {
             b.start.clear();
             b.split.clear();
             b.idx.clear();
@@ -254,7 +254,7 @@ impl NeighbourList {
                 let xi = pos[i];
                 outer.clear();
                 // Room for this particle's list without doubling the block's storage.
-                crate::sparse::grow_by_eighth(&mut b.idx, 128);
+                crate::linalg::grow_by_eighth(&mut b.idx, 128);
                 grid.for_each_candidate(i, |j| {
                     if j != i {
                         let r2 = norm2(&domain.delta(&xi, &pos[j]));
@@ -266,7 +266,7 @@ impl NeighbourList {
                     }
                 });
                 b.split.push(b.idx.len() as u32);
-                crate::sparse::grow_by_eighth(&mut b.idx, outer.len());
+                crate::linalg::grow_by_eighth(&mut b.idx, outer.len());
                 b.idx.extend_from_slice(&outer);
                 b.start.push(b.idx.len() as u32);
             }

@@ -16,7 +16,6 @@
 
 pub mod boundary;
 pub mod cases;
-pub mod coarse;
 pub mod collision;
 pub mod domain;
 pub mod error;
@@ -25,6 +24,7 @@ pub mod grid;
 pub mod io;
 pub mod kernel;
 pub mod lattice;
+pub mod linalg;
 pub mod moment_laplacian;
 pub mod operators;
 pub mod params;
@@ -34,7 +34,6 @@ pub mod rheology;
 pub mod runner;
 pub mod shifting;
 pub mod solver;
-pub mod sparse;
 pub mod step_info;
 pub mod vecn;
 pub mod viscous;

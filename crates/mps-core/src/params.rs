@@ -98,9 +98,6 @@ pub struct PpeParams {
     pub rel_tol: f64,
     /// Iteration cap of the CG solve (default 5000).
     pub max_iter: usize,
-    /// Preconditioner: `jacobi` (default) or `block-sgs` (half the iterations, but each
-    /// costs twice as much: no net gain measured on 2 cores, docs/benchmarks.md).
-    pub precond: crate::sparse::Preconditioner,
     /// Weight β of the divergence term (ρ/Δt) ∇·u* of the source (default 1).
     pub divergence_weight: f64,
     /// Weight γ of the number-density term γ (ρ/Δt²)(n0 − n*)/n0 of the source;
@@ -114,11 +111,13 @@ pub struct PpeParams {
     pub laplacian: LaplacianKind,
     /// Set negative pressures to zero before the gradient (default true).
     pub clamp_negative: bool,
-    /// Two-level preconditioning of the CG solve ([`crate::coarse`]): size of the
-    /// coarse cells that group the unknowns into aggregates, in units of l0; 0 = the
-    /// one-level preconditioner only, else 2 to 1000 (default 5: PPE iterations of the
-    /// peer dam break 217 → 18 per step, docs/benchmarks.md).
-    pub coarse_cell: f64,
+    /// Two-level preconditioning of the CG solve ([`crate::linalg::TwoLevel`]): size of
+    /// the coarse cells that group the unknowns into aggregates, in units of l0, 2 to
+    /// 1000; `None` = Jacobi only. Default `Some(5.0)` (PPE iterations of the peer dam
+    /// break 217 → 18 per step, docs/benchmarks.md). TOML: a number, or `false` for off
+    /// (absent = the default); the former spelling `0` for off is refused.
+    #[serde(with = "cell_or_off")]
+    pub coarse_cell: Option<f64>,
 }
 
 impl Default for PpeParams {
@@ -126,13 +125,12 @@ impl Default for PpeParams {
         Self {
             rel_tol: 1e-5,
             max_iter: 5000,
-            precond: crate::sparse::Preconditioner::Jacobi,
             divergence_weight: 1.0,
             density_weight: 0.05,
             compressibility: 1e-9,
             laplacian: LaplacianKind::HigherOrder,
             clamp_negative: true,
-            coarse_cell: 5.0,
+            coarse_cell: Some(5.0),
         }
     }
 }
@@ -145,17 +143,6 @@ pub struct ViscousParams {
     pub rel_tol: f64,
     /// Iteration cap (default 5000).
     pub max_iter: usize,
-    /// Preconditioner: `jacobi` (default) or `block-sgs` (half the iterations, but each
-    /// costs twice as much: no net gain measured on 2 cores, docs/benchmarks.md).
-    pub precond: crate::sparse::Preconditioner,
-    /// Laplacian model of the viscous term (default `standard`).
-    pub laplacian: LaplacianKind,
-    /// Shear rate for the rheology: give no-slip wall neighbours the mirrored velocity of
-    /// the viscous step (true) or their own wall velocity (false, default). Measured
-    /// (docs/validation.md): the mirror brings the 3-D cylinder spread from −2.2 % to 0.0 %
-    /// of the Roussel–Coussot value at 3 mm, but raises the bi-viscosity Poiseuille error
-    /// at μ_y/η = 100 from 1.8 % to 3.7 %.
-    pub mirror_shear_rate: bool,
     /// Incremental projection (default true): the viscous predictor also carries the
     /// previous step's pressure force −∇pⁿ/ρ, which is taken out again before the PPE, so
     /// the implicit viscous operator acts only on the part of the forcing that pressure
@@ -175,20 +162,21 @@ pub struct ViscousParams {
     /// γ̇c next to the plate, takes the unyielded viscosity there, and the plate carries
     /// about twice τy (docs/validation.md §4a, §7c).
     pub wall_viscosity: WallViscosityModel,
-    /// Moment-corrected viscous Laplacian (`standard` Laplacian only): each fluid
-    /// particle's pair weights carry a tensor that makes the operator exact for quadratic
-    /// fields on its current neighbourhood, instead of the lattice constant 2d/(λ n0)
-    /// (`moment_laplacian.rs`). Default true. Measured (docs/validation.md §4): the
-    /// bi-viscosity Poiseuille error at w/l0 = 40 falls from 2.4–3.1 % to 1.2–1.3 %, and
-    /// converges with l0 (it did not: 3.8 % at w/l0 = 80 without it); the film five
-    /// particles deep gets worse (4.7 → 6.6 %), the 2-D heap better (−3.0 → −1.3 %).
+    /// Moment-corrected viscous Laplacian: each fluid particle's pair weights carry a
+    /// tensor that makes the operator exact for quadratic fields on its current
+    /// neighbourhood, instead of the lattice constant 2d/(λ n0) of the standard
+    /// Laplacian (`moment_laplacian.rs`). Default true (the effect on the Poiseuille,
+    /// film and heap errors: docs/decisions.md, Operators). The viscous term always uses
+    /// the standard Laplacian (the higher-order kernel was rejected, same place).
     pub moment_corrected: bool,
-    /// Two-level preconditioning of the CG solves ([`crate::coarse`]): coarse cell size
-    /// in units of l0; 0 = one-level only, else 2 to 1000 (default 5: viscous iterations
-    /// of the bleeding test 323 → 57 per step at 4 l0, docs/benchmarks.md). Used only in steps
-    /// whose diffusion number max μΔt/(ρ l0²) exceeds
-    /// [`crate::viscous::TWO_LEVEL_MIN_DIFFUSION`] (not for water).
-    pub coarse_cell: f64,
+    /// Two-level preconditioning of the CG solves ([`crate::linalg::TwoLevel`]): coarse
+    /// cell size in units of l0, 2 to 1000; `None` = Jacobi only. Default `Some(5.0)`
+    /// (viscous iterations of the bleeding test 323 → 57 per step at 4 l0,
+    /// docs/benchmarks.md). Used only in steps whose diffusion number max μΔt/(ρ l0²)
+    /// exceeds [`crate::viscous::TWO_LEVEL_MIN_DIFFUSION`] (not for water). TOML: a
+    /// number, or `false` for off (absent = the default); `0` is refused.
+    #[serde(with = "cell_or_off")]
+    pub coarse_cell: Option<f64>,
 }
 
 /// Viscosity of the no-slip wall coupling in the viscous step.
@@ -206,14 +194,105 @@ impl Default for ViscousParams {
         Self {
             rel_tol: 1e-8,
             max_iter: 5000,
-            precond: crate::sparse::Preconditioner::Jacobi,
-            laplacian: LaplacianKind::Standard,
-            mirror_shear_rate: false,
             incremental_pressure: true,
             wall_viscosity: WallViscosityModel::WallShear,
             moment_corrected: true,
-            coarse_cell: 5.0,
+            coarse_cell: Some(5.0),
         }
+    }
+}
+
+impl PpeParams {
+    /// Check the ranges (field names as in `[solver.ppe]`).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("ppe.rel_tol", self.rel_tol, 0.0, 1.0, false)?;
+        if self.max_iter == 0 {
+            return Err(ParamError::new("ppe.max_iter", 0, ">= 1"));
+        }
+        check_range(
+            "ppe.divergence_weight",
+            self.divergence_weight,
+            0.0,
+            1.0,
+            true,
+        )?;
+        check_range("ppe.density_weight", self.density_weight, 0.0, 1.0, true)?;
+        check_range("ppe.compressibility", self.compressibility, 0.0, 1e-3, true)?;
+        check_coarse_cell("ppe.coarse_cell", self.coarse_cell)
+    }
+}
+
+impl ViscousParams {
+    /// Check the ranges (field names as in `[solver.viscous]`).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("viscous.rel_tol", self.rel_tol, 0.0, 1.0, false)?;
+        if self.max_iter == 0 {
+            return Err(ParamError::new("viscous.max_iter", 0, ">= 1"));
+        }
+        check_coarse_cell("viscous.coarse_cell", self.coarse_cell)
+    }
+}
+
+/// A coarse cell size is off or 2 to 1000 (units of l0).
+fn check_coarse_cell(field: &str, cell: Option<f64>) -> Result<(), ParamError> {
+    match cell {
+        Some(cc) if !(2.0..=1000.0).contains(&cc) => Err(ParamError::new(
+            field,
+            cc,
+            "2 to 1000 (coarse cell size in units of l0), or false for off",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Serde form of an optional coarse cell size: a number, or `false` (or null) for `None`.
+mod cell_or_off {
+    use serde::de::{self, Visitor};
+    use serde::{Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(h) => s.serialize_f64(*h),
+            None => s.serialize_bool(false),
+        }
+    }
+
+    struct CellOrOff;
+
+    impl<'de> Visitor<'de> for CellOrOff {
+        type Value = Option<f64>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a coarse cell size in units of l0, or false for off")
+        }
+        fn visit_bool<E: de::Error>(self, v: bool) -> Result<Self::Value, E> {
+            if v {
+                Err(E::invalid_value(de::Unexpected::Bool(v), &self))
+            } else {
+                Ok(None)
+            }
+        }
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+            Ok(Some(v))
+        }
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+            Ok(Some(v as f64))
+        }
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+            Ok(Some(v as f64))
+        }
+        fn visit_unit<E: de::Error>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+        fn visit_none<E: de::Error>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+        fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+            d.deserialize_any(CellOrOff)
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+        d.deserialize_any(CellOrOff)
     }
 }
 
@@ -427,47 +506,8 @@ impl SolverParams {
         if let Some(v) = self.fixed_dt {
             check_range("fixed_dt", v, 0.0, f64::INFINITY, false)?;
         }
-        check_range("ppe.rel_tol", self.ppe.rel_tol, 0.0, 1.0, false)?;
-        if self.ppe.max_iter == 0 {
-            return Err(ParamError::new("ppe.max_iter", 0, ">= 1"));
-        }
-        check_range(
-            "ppe.divergence_weight",
-            self.ppe.divergence_weight,
-            0.0,
-            1.0,
-            true,
-        )?;
-        check_range(
-            "ppe.density_weight",
-            self.ppe.density_weight,
-            0.0,
-            1.0,
-            true,
-        )?;
-        check_range(
-            "ppe.compressibility",
-            self.ppe.compressibility,
-            0.0,
-            1e-3,
-            true,
-        )?;
-        for (field, cc) in [
-            ("ppe.coarse_cell", self.ppe.coarse_cell),
-            ("viscous.coarse_cell", self.viscous.coarse_cell),
-        ] {
-            if !(cc == 0.0 || (2.0..=1000.0).contains(&cc)) {
-                return Err(ParamError::new(
-                    field,
-                    cc,
-                    "0 (off) or 2 to 1000 (coarse cell size in units of l0)",
-                ));
-            }
-        }
-        check_range("viscous.rel_tol", self.viscous.rel_tol, 0.0, 1.0, false)?;
-        if self.viscous.max_iter == 0 {
-            return Err(ParamError::new("viscous.max_iter", 0, ">= 1"));
-        }
+        self.ppe.validate()?;
+        self.viscous.validate()?;
         check_range("free_surface.beta", self.free_surface.beta, 0.0, 1.0, false)?;
         check_range(
             "free_surface.count_beta",
@@ -543,5 +583,22 @@ mod tests {
         assert_eq!(ok.ppe.rel_tol, 1e-8);
         let e = toml::from_str::<SolverParams>("[ppe]\nrel_tolerance = 1e-8\n").unwrap_err();
         assert!(e.to_string().contains("rel_tolerance"), "{e}");
+    }
+
+    #[test]
+    fn coarse_cell_is_a_size_or_false() {
+        let p: SolverParams =
+            toml::from_str("[ppe]\ncoarse_cell = false\n[viscous]\ncoarse_cell = 4\n").unwrap();
+        assert_eq!(p.ppe.coarse_cell, None);
+        assert_eq!(p.viscous.coarse_cell, Some(4.0));
+        p.validate(2).unwrap();
+        let d: SolverParams = toml::from_str("[ppe]\nrel_tol = 1e-6\n").unwrap();
+        assert_eq!(d.ppe.coarse_cell, Some(5.0));
+        let zero: SolverParams = toml::from_str("[ppe]\ncoarse_cell = 0\n").unwrap();
+        assert_eq!(zero.validate(2).unwrap_err().field, "ppe.coarse_cell");
+        assert!(toml::from_str::<SolverParams>("[ppe]\ncoarse_cell = true\n").is_err());
+        let json = serde_json::to_string(&p).unwrap();
+        let back: SolverParams = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, p);
     }
 }

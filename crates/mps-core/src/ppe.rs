@@ -11,13 +11,14 @@
 //! particles and walls far from the fluid are Dirichlet p = 0; dummy particles do not
 //! take part. With ⟨∇²p⟩_i = Σ_j a_ij (p_j − p_i) the matrix −(Laplacian) + α ρ/Δt² is
 //! symmetric positive definite, solved by preconditioned CG (Jacobi with the two-level
-//! coarse correction of [`crate::coarse`] by default) warm-started from the
+//! coarse correction of [`crate::linalg::TwoLevel`] by default) warm-started from the
 //! previous pressure.
 
+use crate::linalg::{CgParams, RowMap, SolveWorkspace, SolverError};
 use crate::operators::{LaplacianCoef, Stencil};
 use crate::params::PpeParams;
 use crate::particles::Kind;
-use crate::sparse::{pcg_in, pcg_two_level, CgInfo, CgParams, Coarse, SolveWorkspace, SolverError};
+use rayon::prelude::*;
 
 /// What the PPE solve did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -60,93 +61,23 @@ pub fn solve<const D: usize>(
     work: &mut SolveWorkspace,
 ) -> Result<PpeInfo, SolverError> {
     let t0 = std::time::Instant::now();
-    let n = st.len();
     let coef = LaplacianCoef::new::<D>(params.laplacian, st.consts);
-    let re = coef.radius();
-    let n0 = st.consts.n0;
-    let dt = input.dt;
-    // Which particles are unknowns.
-    let is_unknown: Vec<bool> = {
-        use rayon::prelude::*;
-        (0..n)
-            .into_par_iter()
-            .with_min_len(crate::operators::MIN_LEN)
-            .map(|i| match input.kind[i] {
-                Kind::Dummy => false,
-                _ if input.free_surface[i] => false,
-                Kind::Fluid => true,
-                Kind::Wall => {
-                    let mut near = false;
-                    st.pairs(i, re, |j, _, _| near |= input.kind[j] == Kind::Fluid);
-                    near
-                }
-            })
-            .collect()
-    };
-    let mut slot_of: Vec<u32> = Vec::new();
-    let mut unknown_of = vec![u32::MAX; n];
-    for i in 0..n {
-        if is_unknown[i] {
-            unknown_of[i] = slot_of.len() as u32;
-            slot_of.push(i as u32);
-        }
-    }
-    let m = slot_of.len();
-    let SolveWorkspace {
-        matrix,
-        cg,
-        aggregates,
-    } = work;
-    matrix.assemble(m, |row, out| {
-        let i = slot_of[row] as usize;
-        let mut diag = params.compressibility * input.density[i] / (dt * dt);
-        out.push((row as u32, 0.0));
-        st.pairs(i, re, |j, _, r| {
-            if input.kind[j] == Kind::Dummy {
-                return;
-            }
-            let a = coef.at(r);
-            diag += a;
-            if unknown_of[j] != u32::MAX {
-                out.push((unknown_of[j], -a));
-            }
-        });
-        out[0].1 = diag;
-    });
-    let rhs: Vec<f64> = slot_of
-        .iter()
-        .map(|&i| {
-            let i = i as usize;
-            let rho = input.density[i];
-            let s = params.divergence_weight * rho / dt * input.divergence[i]
-                + params.density_weight * rho / (dt * dt) * (n0 - input.number_density[i]) / n0;
-            -s
-        })
-        .collect();
-    let mut x: Vec<f64> = slot_of.iter().map(|&i| pressure[i as usize]).collect();
+    let rows = unknowns(st, input, coef.radius());
+    let m = rows.len();
+    assemble(st, input, params, &coef, &rows, work);
+    let rhs = source(st, input, params, &rows);
+    let mut x = rows.gather(|i| pressure[i]);
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
+    let coarse = params.coarse_cell.map(|c| c * st.consts.l0);
+    work.precondition(coarse, |row| st.pos[rows.slot(row)]);
     let cg_params = CgParams {
         rel_tol: params.rel_tol,
         max_iter: params.max_iter,
-        precond: params.precond,
     };
-    let info: CgInfo = if params.coarse_cell > 0.0 {
-        let h = params.coarse_cell * st.consts.l0;
-        aggregates.by_cells(m, |row| st.pos[slot_of[row] as usize], h);
-        pcg_two_level(
-            matrix,
-            &rhs,
-            &mut x,
-            &cg_params,
-            cg,
-            Coarse::Build(aggregates),
-        )?
-    } else {
-        pcg_in(matrix, &rhs, &mut x, &cg_params, cg)?
-    };
+    let info = work.solve(&rhs, &mut x, &cg_params)?;
     pressure.iter_mut().for_each(|p| *p = 0.0);
-    for (row, &i) in slot_of.iter().enumerate() {
+    for (row, &i) in rows.slots().iter().enumerate() {
         pressure[i as usize] = x[row];
     }
     Ok(PpeInfo {
@@ -155,5 +86,70 @@ pub fn solve<const D: usize>(
         residual: info.residual,
         assembly_s,
         solve_s: t1.elapsed().as_secs_f64(),
+    })
+}
+
+/// The unknowns: fluid and wall particles off the free surface, walls only with a fluid
+/// neighbour within `re`.
+fn unknowns<const D: usize>(st: &Stencil<D>, input: &PpeInput, re: f64) -> RowMap {
+    let is_unknown: Vec<bool> = (0..st.len())
+        .into_par_iter()
+        .with_min_len(crate::operators::MIN_LEN)
+        .map(|i| match input.kind[i] {
+            Kind::Dummy => false,
+            _ if input.free_surface[i] => false,
+            Kind::Fluid => true,
+            Kind::Wall => {
+                let mut near = false;
+                st.pairs(i, re, |j, _, _| near |= input.kind[j] == Kind::Fluid);
+                near
+            }
+        })
+        .collect();
+    RowMap::select(&is_unknown)
+}
+
+/// The matrix −⟨∇²⟩ + α ρ/Δt² over the unknowns (Dirichlet neighbours only on the
+/// diagonal, dummies left out).
+fn assemble<const D: usize>(
+    st: &Stencil<D>,
+    input: &PpeInput,
+    params: &PpeParams,
+    coef: &LaplacianCoef,
+    rows: &RowMap,
+    work: &mut SolveWorkspace,
+) {
+    let (re, dt) = (coef.radius(), input.dt);
+    work.assemble(rows.len(), |row, out| {
+        let i = rows.slot(row);
+        let mut diag = params.compressibility * input.density[i] / (dt * dt);
+        out.push((row as u32, 0.0));
+        st.pairs(i, re, |j, _, r| {
+            if input.kind[j] == Kind::Dummy {
+                return;
+            }
+            let a = coef.at(r);
+            diag += a;
+            if let Some(col) = rows.row(j) {
+                out.push((col, -a));
+            }
+        });
+        out[0].1 = diag;
+    });
+}
+
+/// Right-hand side −(β (ρ/Δt)⟨∇·u*⟩ + γ (ρ/Δt²)(n0 − n*)/n0) of each unknown.
+fn source<const D: usize>(
+    st: &Stencil<D>,
+    input: &PpeInput,
+    params: &PpeParams,
+    rows: &RowMap,
+) -> Vec<f64> {
+    let (n0, dt) = (st.consts.n0, input.dt);
+    rows.gather(|i| {
+        let rho = input.density[i];
+        let s = params.divergence_weight * rho / dt * input.divergence[i]
+            + params.density_weight * rho / (dt * dt) * (n0 - input.number_density[i]) / n0;
+        -s
     })
 }

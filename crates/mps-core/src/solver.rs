@@ -21,13 +21,13 @@ use crate::error::SimError;
 use crate::free_surface;
 use crate::grid::{CellGrid, NeighbourList};
 use crate::kernel::LatticeConstants;
+use crate::linalg::SolveWorkspace;
 use crate::operators::{self, Stencil, MIN_LEN};
 use crate::params::{GradientKind, GradientReference, SolverParams, WallSlip, WallViscosityModel};
 use crate::particles::{Kind, Particles};
 use crate::ppe::{self, PpeInput};
 use crate::rheology::Rheology;
 use crate::shifting;
-use crate::sparse::SolveWorkspace;
 use crate::step_info::{StepInfo, StepTimings};
 use crate::vecn::{norm, norm2, Vector};
 use crate::viscous::{self, ViscousInput};
@@ -337,39 +337,13 @@ impl<const D: usize> Simulation<D> {
             vec![0.0; p.len()]
         } else {
             // Shear rate from fluid and no-slip wall neighbours (free-slip walls and
-            // dummies are left out); with `mirror_shear_rate` a no-slip wall particle
-            // carries the mirrored velocity of the viscous step (exact for a linear
-            // profile at the wall), else its own wall velocity.
+            // dummies are left out), a wall particle with its own wall velocity.
             let slip = &self.body_slip;
-            let mirror = self.params.viscous.mirror_shear_rate;
             let no_slip_wall =
                 |j: usize| p.kind[j] == Kind::Wall && slip[p.body[j] as usize] == WallSlip::NoSlip;
             let include = |j: usize| p.kind[j] == Kind::Fluid || no_slip_wall(j);
-            let gaps = if mirror {
-                viscous::wall_gaps(
-                    &st,
-                    &p.kind,
-                    &p.body,
-                    slip,
-                    &p.wall_distance,
-                    self.consts.re_nd,
-                )
-            } else {
-                Vec::new()
-            };
             let corr_g = operators::correction_matrices_for(&st, include, is_fluid);
-            let u = |i: usize, j: usize| {
-                if i == j || p.kind[j] == Kind::Fluid || !mirror {
-                    return p.vel[j];
-                }
-                let (uw, ui) = (p.vel[j], p.vel[i]);
-                let s = p.wall_distance[j] / gaps[i];
-                let mut v = uw;
-                for k in 0..D {
-                    v[k] -= s * (ui[k] - uw[k]);
-                }
-                v
-            };
+            let u = |_: usize, j: usize| p.vel[j];
             let g = operators::velocity_gradient(&st, u, &corr_g, include, is_fluid);
             g.iter().map(operators::shear_rate).collect()
         };
@@ -621,7 +595,7 @@ pub fn kinetic<const D: usize>(p: &Particles<D>, l0: f64) -> (f64, f64) {
     let vol = l0.powi(D as i32);
     let parts: Vec<(f64, f64)> = (0..p.len())
         .collect::<Vec<_>>()
-        .par_chunks(crate::sparse::CHUNK)
+        .par_chunks(crate::linalg::CHUNK)
         .map(|c| {
             let mut e = 0.0;
             let mut v: f64 = 0.0;

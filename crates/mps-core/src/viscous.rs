@@ -15,13 +15,13 @@
 //! b_ij (1 + d_j/d_i)(u_w − u_i): a larger positive coefficient, so the matrix stays SPD. The matrix is
 //! symmetric and strictly diagonally dominant, hence SPD for any μ ratio and any Δt —
 //! there is no viscous time-step limit. Each component is solved by preconditioned CG
-//! (Jacobi, plus the two-level coarse correction of [`crate::coarse`] when the step's
+//! (Jacobi, plus the two-level coarse correction of [`crate::linalg::TwoLevel`] when the step's
 //! diffusion number max μΔt/(ρ l0²) exceeds 1), warm-started from uⁿ + Δt g.
 
+use crate::linalg::{CgParams, RowMap, SolveWorkspace, SolverError};
 use crate::operators::{LaplacianCoef, Stencil};
-use crate::params::{ViscousParams, WallSlip};
+use crate::params::{LaplacianKind, ViscousParams, WallSlip};
 use crate::particles::Kind;
-use crate::sparse::{pcg_in, pcg_two_level, CgParams, Coarse, SolveWorkspace, SolverError};
 use crate::vecn::Vector;
 use rayon::prelude::*;
 
@@ -71,23 +71,8 @@ pub type WallViscosityFn<'a> = dyn Fn(usize, f64) -> f64 + Sync + 'a;
 
 /// Distance of each fluid particle to the nearest no-slip wall surface,
 /// d_i = min_j (r_ij − d_j) over no-slip wall/dummy neighbours within `re`, at least
-/// 0.1 l0 (∞ for particles without such neighbours and for non-fluid particles).
-pub fn wall_gaps<const D: usize>(
-    st: &Stencil<D>,
-    kind: &[Kind],
-    body: &[u16],
-    body_slip: &[WallSlip],
-    wall_distance: &[f64],
-    re: f64,
-) -> Vec<f64> {
-    nearest_walls(st, kind, body, body_slip, wall_distance, re)
-        .into_iter()
-        .map(|(d, _)| d)
-        .collect()
-}
-
-/// [`wall_gaps`] together with the wall particle that sets each gap (`None` where the gap
-/// is ∞).
+/// 0.1 l0 (∞ for particles without such neighbours and for non-fluid particles), with
+/// the wall particle that sets it (`None` where the gap is ∞).
 fn nearest_walls<const D: usize>(
     st: &Stencil<D>,
     kind: &[Kind],
@@ -130,7 +115,7 @@ fn harmonic(a: f64, b: f64) -> f64 {
 }
 
 /// Smallest diffusion number max μΔt/(ρ l0²) at which the viscous solve uses the
-/// two-level preconditioner (when `coarse_cell` > 0).
+/// two-level preconditioner (when `coarse_cell` is set).
 pub const TWO_LEVEL_MIN_DIFFUSION: f64 = 1.0;
 
 /// Returns u* for all particles (walls keep their prescribed velocity).
@@ -141,133 +126,24 @@ pub fn solve<const D: usize>(
     work: &mut SolveWorkspace,
 ) -> Result<(Vec<Vector<D>>, ViscousInfo), SolverError> {
     let t0 = std::time::Instant::now();
-    let n = st.len();
     let dt = input.dt;
     let mut out: Vec<Vector<D>> = input.velocity.to_vec();
-    let fluid: Vec<usize> = (0..n).filter(|&i| input.kind[i] == Kind::Fluid).collect();
-    let all_inviscid = fluid.iter().all(|&i| input.viscosity[i] == 0.0);
-    let body_accel = |i: usize, k: usize| input.gravity[k] + input.accel.map_or(0.0, |a| a[i][k]);
-    for &i in &fluid {
+    let is_fluid: Vec<bool> = input.kind.iter().map(|&k| k == Kind::Fluid).collect();
+    let rows = RowMap::select(&is_fluid[..st.len()]);
+    let fluid = rows.slots();
+    let all_inviscid = fluid.iter().all(|&i| input.viscosity[i as usize] == 0.0);
+    for &i in fluid {
+        let i = i as usize;
         for k in 0..D {
-            out[i][k] = input.velocity[i][k] + dt * body_accel(i, k);
+            out[i][k] = input.velocity[i][k] + dt * input.body_accel(i, k);
         }
     }
     if all_inviscid || fluid.is_empty() {
         return Ok((out, ViscousInfo::default()));
     }
-    let coef = LaplacianCoef::new::<D>(params.laplacian, st.consts);
-    let re = coef.radius();
-    let mut row_of = vec![u32::MAX; n];
-    for (r, &i) in fluid.iter().enumerate() {
-        row_of[i] = r as u32;
-    }
-    // A wall or dummy neighbour enters the viscous term only if its body is no-slip.
-    let no_slip = |j: usize| {
-        input.kind[j] != Kind::Fluid && input.body_slip[input.body[j] as usize] == WallSlip::NoSlip
-    };
-    let walls_in = input.body_slip.contains(&WallSlip::NoSlip);
-    let m = fluid.len();
-    let nearest = nearest_walls(
-        st,
-        input.kind,
-        input.body,
-        input.body_slip,
-        input.wall_distance,
-        re,
-    );
-    let wall_gap: Vec<f64> = fluid.iter().map(|&i| nearest[i].0).collect();
-    // Viscosity of each row's wall coupling: the wall model at the wall shear rate
-    // |u_i − u_w|/d_i for the particles next to the wall (gap below one spacing, where
-    // that is the local wall shear rate); farther particles, whose secant spans other
-    // particles, keep their own μ_i.
-    let l0 = st.consts.l0;
-    let mu_wall: Vec<f64> = fluid
-        .iter()
-        .map(|&i| match (input.wall_viscosity, nearest[i]) {
-            (Some(f), (gap, Some(j))) if gap < l0 => {
-                let (ui, uw) = (input.velocity[i], input.velocity[j]);
-                let s: f64 = (0..D).map(|k| (ui[k] - uw[k]).powi(2)).sum();
-                f(i, s.sqrt() / gap)
-            }
-            _ => input.viscosity[i],
-        })
-        .collect();
-    let mirror = |row: usize, j: usize| 1.0 + input.wall_distance[j] / wall_gap[row];
-    // Pair weight a_ij: the lattice coefficient, or the moment-corrected one.
-    let moments: Option<Vec<crate::vecn::Matrix<D>>> = (params.moment_corrected
-        && params.laplacian == crate::params::LaplacianKind::Standard)
-        .then(|| {
-            crate::moment_laplacian::tensors(
-                st,
-                re,
-                st.consts.std_lap_norm::<D>(),
-                |j| input.kind[j] == Kind::Fluid || no_slip(j),
-                |i| input.kind[i] == Kind::Fluid,
-            )
-        });
-    let pair = |i: usize, j: usize, x: &Vector<D>, r: f64| match &moments {
-        None => coef.at(r),
-        Some(cm) => {
-            use crate::moment_laplacian::factor;
-            let fi = factor(&cm[i], x, r);
-            let f = if input.kind[j] == Kind::Fluid {
-                0.5 * (fi + factor(&cm[j], x, r))
-            } else {
-                fi
-            };
-            crate::kernel::weight(r, re) * f
-        }
-    };
-    let SolveWorkspace {
-        matrix,
-        cg: cg_work,
-        aggregates,
-    } = work;
-    matrix.assemble(m, |row, entries| {
-        let i = fluid[row];
-        let mu_i = input.viscosity[i];
-        let mut diag = input.density[i] / dt;
-        entries.push((row as u32, 0.0));
-        st.pairs(i, re, |j, x, r| {
-            let b = match input.kind[j] {
-                Kind::Fluid => pair(i, j, x, r) * harmonic(mu_i, input.viscosity[j]),
-                _ if no_slip(j) => pair(i, j, x, r) * mu_wall[row] * mirror(row, j),
-                _ => return,
-            };
-            diag += b;
-            if input.kind[j] == Kind::Fluid {
-                entries.push((row_of[j], -b));
-            }
-        });
-        entries[0].1 = diag;
-    });
-    // Right-hand sides, one per component: ρ uⁿ/Δt + ρ (g + a_i) + Σ_wall b u_wall.
-    let rows: Vec<Vector<D>> = fluid
-        .par_iter()
-        .enumerate()
-        .with_min_len(crate::operators::MIN_LEN)
-        .map(|(row, &i)| {
-            let rho = input.density[i];
-            let mut b = [0.0; D];
-            if walls_in {
-                st.pairs(i, re, |j, x, r| {
-                    if no_slip(j) {
-                        let c = pair(i, j, x, r) * mu_wall[row] * mirror(row, j);
-                        for k in 0..D {
-                            b[k] += c * input.velocity[j][k];
-                        }
-                    }
-                });
-            }
-            for k in 0..D {
-                b[k] += rho / dt * input.velocity[i][k] + rho * body_accel(i, k);
-            }
-            b
-        })
-        .collect();
-    let rhs: Vec<Vec<f64>> = (0..D)
-        .map(|k| rows.iter().map(|b| b[k]).collect())
-        .collect();
+    let c = Couplings::new(st, input, params, &rows);
+    c.assemble(work);
+    let rhs = c.right_hand_sides();
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let mut info = ViscousInfo {
@@ -277,45 +153,223 @@ pub fn solve<const D: usize>(
     let cg = CgParams {
         rel_tol: params.rel_tol,
         max_iter: params.max_iter,
-        precond: params.precond,
     };
-    // The coarse space pays only for a stiff system: the matrix's condition number grows
-    // with the diffusion number μΔt/(ρ l0²), and below 1 Jacobi-CG converges in a few
-    // iterations (water: ~2) while the coarse build would cost more than it saves.
-    let l0 = st.consts.l0;
-    let stiff = || {
-        fluid
-            .iter()
-            .map(|&i| input.viscosity[i] * dt / (input.density[i] * l0 * l0))
-            .fold(0.0, f64::max)
-            > TWO_LEVEL_MIN_DIFFUSION
-    };
-    let coarse_cell = if params.coarse_cell > 0.0 && stiff() {
-        params.coarse_cell
-    } else {
-        0.0
-    };
-    if coarse_cell > 0.0 {
-        aggregates.by_cells(m, |row| st.pos[fluid[row]], coarse_cell * st.consts.l0);
-    }
+    let coarse = params
+        .coarse_cell
+        .filter(|_| stiff(input, fluid, st.consts.l0))
+        .map(|cell| cell * st.consts.l0);
+    work.precondition(coarse, |row| st.pos[rows.slot(row)]);
     for (k, b) in rhs.iter().enumerate() {
-        let mut x: Vec<f64> = fluid.iter().map(|&i| out[i][k]).collect();
-        let r = if coarse_cell > 0.0 {
-            let c = if k == 0 {
-                Coarse::Build(aggregates)
-            } else {
-                Coarse::Reuse
-            };
-            pcg_two_level(matrix, b, &mut x, &cg, cg_work, c)?
-        } else {
-            pcg_in(matrix, b, &mut x, &cg, cg_work)?
-        };
+        let mut x = rows.gather(|i| out[i][k]);
+        let r = work.solve(b, &mut x, &cg)?;
         info.iterations += r.iterations;
         info.residual = info.residual.max(r.residual);
         for (row, &i) in fluid.iter().enumerate() {
-            out[i][k] = x[row];
+            out[i as usize][k] = x[row];
         }
     }
     info.solve_s = t1.elapsed().as_secs_f64();
     Ok((out, info))
+}
+
+/// Whether the system is stiff enough for the coarse space: the matrix's condition
+/// number grows with the diffusion number μΔt/(ρ l0²), and below
+/// [`TWO_LEVEL_MIN_DIFFUSION`] Jacobi-CG converges in a few iterations (water: ~2) while
+/// the coarse build would cost more than it saves.
+fn stiff<const D: usize>(input: &ViscousInput<D>, fluid: &[u32], l0: f64) -> bool {
+    fluid
+        .iter()
+        .map(|&i| {
+            let i = i as usize;
+            input.viscosity[i] * input.dt / (input.density[i] * l0 * l0)
+        })
+        .fold(0.0, f64::max)
+        > TWO_LEVEL_MIN_DIFFUSION
+}
+
+impl<const D: usize> ViscousInput<'_, D> {
+    /// Body acceleration of particle `i`, component `k`: g plus the extra term.
+    #[inline]
+    fn body_accel(&self, i: usize, k: usize) -> f64 {
+        self.gravity[k] + self.accel.map_or(0.0, |a| a[i][k])
+    }
+
+    /// Whether neighbour `j` is a wall or dummy of a no-slip body (the only non-fluid
+    /// neighbours that enter the viscous term).
+    #[inline]
+    fn no_slip(&self, j: usize) -> bool {
+        self.kind[j] != Kind::Fluid && self.body_slip[self.body[j] as usize] == WallSlip::NoSlip
+    }
+}
+
+/// The pair couplings of one viscous solve: rows, wall gaps and wall viscosities, and the
+/// (moment-corrected) Laplacian weights.
+struct Couplings<'a, const D: usize> {
+    st: &'a Stencil<'a, D>,
+    input: &'a ViscousInput<'a, D>,
+    rows: &'a RowMap,
+    coef: LaplacianCoef,
+    re: f64,
+    /// Gap d_i to the nearest no-slip wall surface, per row.
+    wall_gap: Vec<f64>,
+    /// Viscosity of the wall coupling, per row.
+    mu_wall: Vec<f64>,
+    /// Moment tensors C_i (when moment-corrected).
+    moments: Option<Vec<crate::vecn::Matrix<D>>>,
+}
+
+impl<'a, const D: usize> Couplings<'a, D> {
+    fn new(
+        st: &'a Stencil<'a, D>,
+        input: &'a ViscousInput<'a, D>,
+        params: &ViscousParams,
+        rows: &'a RowMap,
+    ) -> Self {
+        let coef = LaplacianCoef::new::<D>(LaplacianKind::Standard, st.consts);
+        let re = coef.radius();
+        let nearest = nearest_walls(
+            st,
+            input.kind,
+            input.body,
+            input.body_slip,
+            input.wall_distance,
+            re,
+        );
+        let wall_gap: Vec<f64> = rows
+            .slots()
+            .iter()
+            .map(|&i| nearest[i as usize].0)
+            .collect();
+        let mu_wall = wall_viscosities(st, input, rows, &nearest);
+        let moments = params.moment_corrected.then(|| {
+            crate::moment_laplacian::tensors(
+                st,
+                re,
+                st.consts.std_lap_norm::<D>(),
+                |j| input.kind[j] == Kind::Fluid || input.no_slip(j),
+                |i| input.kind[i] == Kind::Fluid,
+            )
+        });
+        Self {
+            st,
+            input,
+            rows,
+            coef,
+            re,
+            wall_gap,
+            mu_wall,
+            moments,
+        }
+    }
+
+    /// Mirror factor 1 + d_j/d_i of wall neighbour j of row `row`.
+    #[inline]
+    fn mirror(&self, row: usize, j: usize) -> f64 {
+        1.0 + self.input.wall_distance[j] / self.wall_gap[row]
+    }
+
+    /// Pair weight a_ij: the lattice coefficient, or the moment-corrected one.
+    #[inline]
+    fn pair(&self, i: usize, j: usize, x: &Vector<D>, r: f64) -> f64 {
+        match &self.moments {
+            None => self.coef.at(r),
+            Some(cm) => {
+                use crate::moment_laplacian::factor;
+                let fi = factor(&cm[i], x, r);
+                let f = if self.input.kind[j] == Kind::Fluid {
+                    0.5 * (fi + factor(&cm[j], x, r))
+                } else {
+                    fi
+                };
+                crate::kernel::weight(r, self.re) * f
+            }
+        }
+    }
+
+    /// The matrix ρ/Δt + Σ b_ij on the diagonal, −b_ij for fluid neighbours.
+    fn assemble(&self, work: &mut SolveWorkspace) {
+        let (input, rows, dt) = (self.input, self.rows, self.input.dt);
+        work.assemble(rows.len(), |row, entries| {
+            let i = rows.slot(row);
+            let mu_i = input.viscosity[i];
+            let mut diag = input.density[i] / dt;
+            entries.push((row as u32, 0.0));
+            self.st.pairs(i, self.re, |j, x, r| {
+                let b = match input.kind[j] {
+                    Kind::Fluid => self.pair(i, j, x, r) * harmonic(mu_i, input.viscosity[j]),
+                    _ if input.no_slip(j) => {
+                        self.pair(i, j, x, r) * self.mu_wall[row] * self.mirror(row, j)
+                    }
+                    _ => return,
+                };
+                diag += b;
+                if let Some(col) = rows.row(j).filter(|_| input.kind[j] == Kind::Fluid) {
+                    entries.push((col, -b));
+                }
+            });
+            entries[0].1 = diag;
+        });
+    }
+
+    /// Right-hand sides, one per component: ρ uⁿ/Δt + ρ (g + a_i) + Σ_wall b u_wall.
+    fn right_hand_sides(&self) -> Vec<Vec<f64>> {
+        let (input, dt) = (self.input, self.input.dt);
+        let walls_in = input.body_slip.contains(&WallSlip::NoSlip);
+        let per_row: Vec<Vector<D>> = self
+            .rows
+            .slots()
+            .par_iter()
+            .enumerate()
+            .with_min_len(crate::operators::MIN_LEN)
+            .map(|(row, &i)| {
+                let i = i as usize;
+                let rho = input.density[i];
+                let mut b = [0.0; D];
+                if walls_in {
+                    self.st.pairs(i, self.re, |j, x, r| {
+                        if input.no_slip(j) {
+                            let c = self.pair(i, j, x, r) * self.mu_wall[row] * self.mirror(row, j);
+                            for k in 0..D {
+                                b[k] += c * input.velocity[j][k];
+                            }
+                        }
+                    });
+                }
+                for k in 0..D {
+                    b[k] += rho / dt * input.velocity[i][k] + rho * input.body_accel(i, k);
+                }
+                b
+            })
+            .collect();
+        (0..D)
+            .map(|k| per_row.iter().map(|b| b[k]).collect())
+            .collect()
+    }
+}
+
+/// Viscosity of each row's wall coupling: the wall model at the wall shear rate
+/// |u_i − u_w|/d_i for the particles next to the wall (gap below one spacing, where that
+/// is the local wall shear rate); farther particles, whose secant spans other particles,
+/// keep their own μ_i.
+fn wall_viscosities<const D: usize>(
+    st: &Stencil<D>,
+    input: &ViscousInput<D>,
+    rows: &RowMap,
+    nearest: &[(f64, Option<usize>)],
+) -> Vec<f64> {
+    let l0 = st.consts.l0;
+    rows.slots()
+        .iter()
+        .map(|&i| {
+            let i = i as usize;
+            match (input.wall_viscosity, nearest[i]) {
+                (Some(f), (gap, Some(j))) if gap < l0 => {
+                    let (ui, uw) = (input.velocity[i], input.velocity[j]);
+                    let s: f64 = (0..D).map(|k| (ui[k] - uw[k]).powi(2)).sum();
+                    f(i, s.sqrt() / gap)
+                }
+                _ => input.viscosity[i],
+            }
+        })
+        .collect()
 }

@@ -1,4 +1,4 @@
-//! Two-level preconditioning of the CG solves: an aggregation coarse space.
+//! The coarse operators of the two-level preconditioner: an aggregation coarse space.
 //!
 //! Jacobi-preconditioned CG needs a number of iterations proportional to L/l0 for a
 //! Laplacian-like matrix over a region L across: the smooth, long-wavelength part of the
@@ -12,7 +12,7 @@
 //! (Tang, Nabben, Vuik & Erlangga 2009, "Comparison of two-level preconditioners derived
 //! from deflation, domain decomposition and multigrid methods", J. Sci. Comput. 39, 340)
 //! is symmetric positive definite for SPD A and any SPD one-level preconditioner M (the
-//! Jacobi or block-SGS smoother of [`crate::sparse`]), so plain CG applies, and its
+//! Jacobi smoother, [`super::Jacobi`]), so plain CG applies, and its
 //! condition number depends on H/l0 instead of L/l0.
 //!
 //! Implementation:
@@ -29,78 +29,9 @@
 //! Every loop is either sequential or a gather that writes only its own row or
 //! aggregate in a fixed order, so results do not depend on the thread count.
 
-use crate::sparse::{reserve_total, CsrMatrix, CHUNK};
-use crate::vecn::Vector;
+use super::Aggregates;
+use crate::linalg::csr::{reserve_total, CsrMatrix, CHUNK};
 use rayon::prelude::*;
-
-/// Assignment of the unknowns of a linear system to aggregates.
-#[derive(Clone, Debug, Default)]
-pub struct Aggregates {
-    /// Aggregate of each unknown (row), in 0..count.
-    pub of_row: Vec<u32>,
-    /// Number of aggregates.
-    pub count: usize,
-    keys: Vec<u64>,
-    uniq: Vec<u64>,
-}
-
-impl Aggregates {
-    /// Group `n` unknowns by the cell of a grid of spacing `h` (m) that holds
-    /// `pos(row)`. Aggregates are numbered in lexicographic cell order, the axis with
-    /// the most cells slowest. Storage is reused from the previous call.
-    pub fn by_cells<const D: usize>(
-        &mut self,
-        n: usize,
-        pos: impl Fn(usize) -> Vector<D> + Sync,
-        h: f64,
-    ) {
-        assert!(h > 0.0, "aggregate cell size must be positive");
-        let mut lo = [f64::INFINITY; D];
-        let mut hi = [f64::NEG_INFINITY; D];
-        for row in 0..n {
-            let x = pos(row);
-            for k in 0..D {
-                lo[k] = lo[k].min(x[k]);
-                hi[k] = hi[k].max(x[k]);
-            }
-        }
-        let mut cells = [1u64; D];
-        for k in 0..D {
-            if n > 0 {
-                cells[k] = ((hi[k] - lo[k]) / h).floor() as u64 + 1;
-            }
-        }
-        // Axis order: most cells first (slowest), so the fastest axes span the smallest
-        // cross-section.
-        let mut order: [usize; D] = std::array::from_fn(|k| k);
-        order.sort_by(|&a, &b| cells[b].cmp(&cells[a]).then(a.cmp(&b)));
-        self.keys.clear();
-        reserve_total(&mut self.keys, n);
-        self.keys.extend((0..n).map(|row| {
-            let x = pos(row);
-            let mut key = 0u64;
-            for &k in &order {
-                let c = (((x[k] - lo[k]) / h).floor() as u64).min(cells[k] - 1);
-                key = key * cells[k] + c;
-            }
-            key
-        }));
-        self.uniq.clear();
-        reserve_total(&mut self.uniq, n);
-        self.uniq.extend_from_slice(&self.keys);
-        self.uniq.sort_unstable();
-        self.uniq.dedup();
-        self.count = self.uniq.len();
-        let uniq = &self.uniq;
-        self.of_row.clear();
-        reserve_total(&mut self.of_row, n);
-        self.of_row.extend(
-            self.keys
-                .iter()
-                .map(|k| uniq.binary_search(k).expect("key present") as u32),
-        );
-    }
-}
 
 /// The coarse operators of the balancing preconditioner for one matrix, rebuilt for
 /// every solve into reused storage.
@@ -137,13 +68,19 @@ impl CoarseSpace {
     pub fn build(&mut self, a: &CsrMatrix, agg: &Aggregates) -> bool {
         let n = a.n();
         assert_eq!(agg.of_row.len(), n);
-        let nc = agg.count;
-        self.nc = nc;
+        self.nc = agg.count;
         self.agg.clear();
         reserve_total(&mut self.agg, n);
         self.agg.extend_from_slice(&agg.of_row);
-        let of = &self.agg;
-        // Members by counting sort (rows ascending within an aggregate).
+        self.sort_members();
+        self.assemble_az(a);
+        self.assemble_e();
+        self.factor()
+    }
+
+    /// Members of each aggregate by counting sort (rows ascending within an aggregate).
+    fn sort_members(&mut self) {
+        let (n, nc, of) = (self.agg.len(), self.nc, &self.agg);
         self.member_ptr.clear();
         reserve_total(&mut self.member_ptr, nc + 1);
         self.member_ptr.resize(nc + 1, 0);
@@ -156,15 +93,17 @@ impl CoarseSpace {
         self.member.clear();
         reserve_total(&mut self.member, n);
         self.member.resize(n, 0);
-        {
-            let mut next: Vec<u32> = self.member_ptr[..nc].to_vec();
-            for (row, &g) in of.iter().enumerate() {
-                self.member[next[g as usize] as usize] = row as u32;
-                next[g as usize] += 1;
-            }
+        let mut next: Vec<u32> = self.member_ptr[..nc].to_vec();
+        for (row, &g) in of.iter().enumerate() {
+            self.member[next[g as usize] as usize] = row as u32;
+            next[g as usize] += 1;
         }
-        // A Z: row i sums A's row over the columns of each aggregate.
-        self.az.assemble(n, |i, out| {
+    }
+
+    /// A Z: row i sums A's row over the columns of each aggregate.
+    fn assemble_az(&mut self, a: &CsrMatrix) {
+        let of = &self.agg;
+        self.az.assemble(a.n(), |i, out| {
             let (cols, vals) = a.row(i);
             // Particles are ordered by cell, so consecutive columns mostly share an
             // aggregate: try the last one first.
@@ -187,8 +126,12 @@ impl CoarseSpace {
                 }
             }
         });
-        // E = Zᵀ (A Z), lower envelope: E_ab = Σ_{i ∈ a} (A Z)_ib, b ≤ a. First the
-        // envelope (first column of each row), then the rows, each from its members.
+    }
+
+    /// E = Zᵀ (A Z), lower envelope: E_ab = Σ_{i ∈ a} (A Z)_ib, b ≤ a. First the
+    /// envelope (first column of each row), then the rows, each from its members.
+    fn assemble_e(&mut self) {
+        let nc = self.nc;
         let (member_ptr, member, az) = (&self.member_ptr, &self.member, &self.az);
         let members = |g: usize| &member[member_ptr[g] as usize..member_ptr[g + 1] as usize];
         self.first.clear();
@@ -212,29 +155,26 @@ impl CoarseSpace {
         self.l.clear();
         reserve_total(&mut self.l, self.l_ptr[nc]);
         self.l.resize(self.l_ptr[nc], 0.0);
-        {
-            let first = &self.first;
-            let mut rows: Vec<&mut [f64]> = Vec::with_capacity(nc);
-            let mut rest = &mut self.l[..];
-            for g in 0..nc {
-                let (row, tail) = rest.split_at_mut(self.l_ptr[g + 1] - self.l_ptr[g]);
-                rows.push(row);
-                rest = tail;
-            }
-            rows.par_iter_mut().enumerate().for_each(|(g, row)| {
-                let f = first[g] as usize;
-                for &i in members(g) {
-                    let (cols, vals) = az.row(i as usize);
-                    for (&b, &v) in cols.iter().zip(vals) {
-                        let b = b as usize;
-                        if b <= g {
-                            row[b - f] += v;
-                        }
+        let first = &self.first;
+        let mut rows: Vec<&mut [f64]> = Vec::with_capacity(nc);
+        let mut rest = &mut self.l[..];
+        for g in 0..nc {
+            let (row, tail) = rest.split_at_mut(self.l_ptr[g + 1] - self.l_ptr[g]);
+            rows.push(row);
+            rest = tail;
+        }
+        rows.par_iter_mut().enumerate().for_each(|(g, row)| {
+            let f = first[g] as usize;
+            for &i in members(g) {
+                let (cols, vals) = az.row(i as usize);
+                for (&b, &v) in cols.iter().zip(vals) {
+                    let b = b as usize;
+                    if b <= g {
+                        row[b - f] += v;
                     }
                 }
-            });
-        }
-        self.factor()
+            }
+        });
     }
 
     /// In-place envelope Cholesky E = L Lᵀ (row-oriented). False if a pivot is not
@@ -383,21 +323,7 @@ impl CoarseSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn cells_number_aggregates_with_the_longest_axis_slowest() {
-        // 4 × 2 points, spacing 1, cells of 2: x has 2 cells, y 1 → 2 aggregates.
-        let pts: Vec<[f64; 2]> = (0..8).map(|k| [(k % 4) as f64, (k / 4) as f64]).collect();
-        let mut a = Aggregates::default();
-        a.by_cells(8, |i| pts[i], 2.0);
-        assert_eq!(a.count, 2);
-        assert_eq!(a.of_row, vec![0, 0, 1, 1, 0, 0, 1, 1]);
-        // 2 × 6 points, cells of 1: y (6 cells) is the slow axis.
-        let pts: Vec<[f64; 2]> = (0..12).map(|k| [(k % 2) as f64, (k / 2) as f64]).collect();
-        a.by_cells(12, |i| pts[i], 1.0);
-        assert_eq!(a.count, 12);
-        assert_eq!(a.of_row, (0..12).collect::<Vec<u32>>());
-    }
+    use crate::linalg::precond::Aggregates;
 
     #[test]
     fn envelope_cholesky_solves_the_coarse_system() {

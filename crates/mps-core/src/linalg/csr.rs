@@ -1,0 +1,180 @@
+//! Sparse matrices stored as blocks of [`CHUNK`] rows in CSR form, the storage helpers
+//! that let a matrix or work vector be refilled every step without reallocating, and the
+//! deterministic dot product.
+//!
+//! All reductions are computed over fixed chunks of [`CHUNK`] rows whose partial sums are
+//! added in chunk order, so results are bit-identical for any number of rayon threads.
+
+use rayon::prelude::*;
+
+/// Rows per chunk in parallel loops and reductions (fixed: determinism does not depend on
+/// the thread count).
+pub const CHUNK: usize = 2048;
+
+/// One block of [`CHUNK`] consecutive rows in CSR form (local row offsets).
+#[derive(Clone, Debug, Default)]
+pub struct CsrBlock {
+    /// Row offsets into `col`/`val`, length rows + 1.
+    pub row_ptr: Vec<u32>,
+    /// Column indices (global).
+    pub col: Vec<u32>,
+    /// Values.
+    pub val: Vec<f64>,
+}
+
+/// Sparse matrix stored as blocks of [`CHUNK`] rows, each in CSR form. Assembly fills the
+/// blocks in parallel and never concatenates them (no transient second copy), and the
+/// parallel loops of the solver run block by block.
+#[derive(Clone, Debug, Default)]
+pub struct CsrMatrix {
+    n: usize,
+    /// Row blocks; block b holds rows b·CHUNK .. min((b+1)·CHUNK, n).
+    pub blocks: Vec<CsrBlock>,
+}
+
+impl CsrMatrix {
+    /// Number of rows.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Number of stored entries.
+    pub fn nnz(&self) -> usize {
+        self.blocks.iter().map(|b| b.val.len()).sum()
+    }
+
+    /// Assemble an `n`-row matrix in parallel: `row(i, &mut entries)` pushes the
+    /// (column, value) pairs of row i. The result does not depend on the thread count.
+    pub fn from_rows(n: usize, row: impl Fn(usize, &mut Vec<(u32, f64)>) + Sync) -> Self {
+        let mut m = Self::default();
+        m.assemble(n, row);
+        m
+    }
+
+    /// Like [`CsrMatrix::from_rows`], reusing this matrix's storage: a solver that
+    /// assembles a matrix of about the same size every step keeps one and refills it, so
+    /// the step allocates (and page-faults) nothing once the sizes have settled. Storage
+    /// grows by 1/8 when a block outgrows it, and is never shrunk.
+    pub fn assemble(&mut self, n: usize, row: impl Fn(usize, &mut Vec<(u32, f64)>) + Sync) {
+        self.n = n;
+        refill_blocks(&mut self.blocks, n, CHUNK, |lo, hi, b| {
+            b.row_ptr.clear();
+            b.col.clear();
+            b.val.clear();
+            b.row_ptr.reserve_exact(hi - lo + 1);
+            b.row_ptr.push(0);
+            let mut buf = Vec::new();
+            for i in lo..hi {
+                buf.clear();
+                row(i, &mut buf);
+                grow_by_eighth(&mut b.col, buf.len());
+                grow_by_eighth(&mut b.val, buf.len());
+                for &(cidx, v) in &buf {
+                    b.col.push(cidx);
+                    b.val.push(v);
+                }
+                b.row_ptr.push(b.col.len() as u32);
+            }
+        });
+    }
+
+    /// Diagonal entries (0 where absent).
+    pub fn diagonal(&self) -> Vec<f64> {
+        let mut d = Vec::new();
+        self.diagonal_into(&mut d);
+        d
+    }
+
+    /// Diagonal entries into `d` (resized to n; 0 where absent).
+    pub fn diagonal_into(&self, d: &mut Vec<f64>) {
+        d.clear();
+        reserve_total(d, self.n);
+        d.resize(self.n, 0.0);
+        for (c, b) in self.blocks.iter().enumerate() {
+            let base = c * CHUNK;
+            for o in 0..b.row_ptr.len() - 1 {
+                let (s, e) = (b.row_ptr[o] as usize, b.row_ptr[o + 1] as usize);
+                if let Some(k) = (s..e).find(|&k| b.col[k] as usize == base + o) {
+                    d[base + o] = b.val[k];
+                }
+            }
+        }
+    }
+
+    /// Column indices and values of row i.
+    pub fn row(&self, i: usize) -> (&[u32], &[f64]) {
+        let b = &self.blocks[i / CHUNK];
+        let o = i % CHUNK;
+        let (s, e) = (b.row_ptr[o] as usize, b.row_ptr[o + 1] as usize);
+        (&b.col[s..e], &b.val[s..e])
+    }
+
+    /// y = A x.
+    pub fn spmv(&self, x: &[f64], y: &mut [f64]) {
+        y.par_chunks_mut(CHUNK)
+            .zip(self.blocks.par_iter())
+            .for_each(|(yc, b)| {
+                for (o, yi) in yc.iter_mut().enumerate() {
+                    *yi = b.row_dot(o, x);
+                }
+            });
+    }
+}
+
+impl CsrBlock {
+    /// Σ_k A[row o][k] x[k] of local row `o`.
+    #[inline]
+    pub(crate) fn row_dot(&self, o: usize, x: &[f64]) -> f64 {
+        let (s, e) = (self.row_ptr[o] as usize, self.row_ptr[o + 1] as usize);
+        let mut acc = 0.0;
+        for k in s..e {
+            acc += self.val[k] * x[self.col[k] as usize];
+        }
+        acc
+    }
+}
+
+/// Resize `blocks` to one per `chunk` of `n` items (keeping the existing blocks'
+/// storage) and refill them in parallel: `fill(lo, hi, block)` for items lo..hi.
+pub(crate) fn refill_blocks<B: Default + Send>(
+    blocks: &mut Vec<B>,
+    n: usize,
+    chunk: usize,
+    fill: impl Fn(usize, usize, &mut B) + Sync,
+) {
+    let nb = n.div_ceil(chunk);
+    blocks.truncate(nb);
+    blocks.resize_with(nb, B::default);
+    blocks.par_iter_mut().enumerate().for_each(|(c, b)| {
+        let lo = c * chunk;
+        fill(lo, (lo + chunk).min(n), b)
+    });
+}
+
+/// Make room for `extra` more elements; when the vector must grow, it grows by at least
+/// an eighth of its capacity instead of doubling (storage reused over steps stays within
+/// about 12 % of the largest size needed).
+pub(crate) fn grow_by_eighth<T>(v: &mut Vec<T>, extra: usize) {
+    if v.len() + extra > v.capacity() {
+        v.reserve_exact(extra.max(v.capacity() / 8).max(64));
+    }
+}
+
+/// Make room for `n` elements in total; when the vector must grow, it grows to n plus an
+/// eighth instead of doubling (work vectors refilled every step stay within about 12 %
+/// of the largest size needed).
+pub(crate) fn reserve_total<T>(v: &mut Vec<T>, n: usize) {
+    if n > v.capacity() {
+        v.reserve_exact(n + n / 8 - v.len());
+    }
+}
+
+/// Deterministic parallel dot product.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let partial: Vec<f64> = a
+        .par_chunks(CHUNK)
+        .zip(b.par_chunks(CHUNK))
+        .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
+        .collect();
+    partial.iter().sum()
+}

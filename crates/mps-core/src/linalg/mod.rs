@@ -1,0 +1,19 @@
+//! Linear algebra: block-CSR matrices ([`csr`]), one preconditioned conjugate-gradient
+//! loop ([`cg`]) generic over its [`Preconditioner`] (Jacobi, or two-level with an
+//! aggregation coarse space, [`precond`]), and the assemble-and-solve path shared by the
+//! PPE and the viscous step ([`system`]).
+//!
+//! A leaf module: it imports nothing from the rest of the crate (aggregates are built
+//! from plain coordinates). All reductions are sums of per-chunk partial sums in chunk
+//! order, so results are bit-identical for any number of rayon threads.
+
+pub mod cg;
+pub mod csr;
+pub mod precond;
+pub mod system;
+
+pub use cg::{cg, CgInfo, CgParams, CgWorkspace, SolverError};
+pub use csr::{dot, CsrBlock, CsrMatrix, CHUNK};
+pub(crate) use csr::{grow_by_eighth, refill_blocks};
+pub use precond::{Aggregates, Jacobi, Preconditioner, TwoLevel};
+pub use system::{RowMap, SolveWorkspace};

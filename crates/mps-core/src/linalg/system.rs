@@ -1,0 +1,146 @@
+//! The assemble-and-solve path shared by the PPE and the viscous step: a subset of the
+//! particles as the rows ([`RowMap`]), one matrix assembled into reused storage, its
+//! preconditioner (Jacobi, or two-level over aggregates of the rows' positions) and CG.
+
+use super::cg::{cg, CgInfo, CgParams, CgWorkspace, SolverError};
+use super::csr::CsrMatrix;
+use super::precond::{Aggregates, Jacobi, TwoLevel};
+
+/// The unknowns of a linear system as a subset of the particle slots: row r is slot
+/// `slot(r)`, in increasing slot order.
+#[derive(Clone, Debug, Default)]
+pub struct RowMap {
+    slot_of_row: Vec<u32>,
+    row_of_slot: Vec<u32>,
+}
+
+impl RowMap {
+    /// The slots 0..n with `keep(slot)`, in order.
+    pub fn select(keep: &[bool]) -> Self {
+        let mut m = Self {
+            slot_of_row: Vec::new(),
+            row_of_slot: vec![u32::MAX; keep.len()],
+        };
+        for (i, &k) in keep.iter().enumerate() {
+            if k {
+                m.row_of_slot[i] = m.slot_of_row.len() as u32;
+                m.slot_of_row.push(i as u32);
+            }
+        }
+        m
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.slot_of_row.len()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.slot_of_row.is_empty()
+    }
+
+    /// Slot of row `row`.
+    #[inline]
+    pub fn slot(&self, row: usize) -> usize {
+        self.slot_of_row[row] as usize
+    }
+
+    /// The slots of the rows, in row order.
+    pub fn slots(&self) -> &[u32] {
+        &self.slot_of_row
+    }
+
+    /// Row of slot `slot`, if it is one.
+    #[inline]
+    pub fn row(&self, slot: usize) -> Option<u32> {
+        Some(self.row_of_slot[slot]).filter(|&r| r != u32::MAX)
+    }
+
+    /// `f(slot)` for every row, in row order.
+    pub fn gather(&self, f: impl Fn(usize) -> f64) -> Vec<f64> {
+        self.slot_of_row.iter().map(|&i| f(i as usize)).collect()
+    }
+}
+
+/// Which preconditioner [`SolveWorkspace::precondition`] sets up.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum Active {
+    #[default]
+    Jacobi,
+    TwoLevel,
+}
+
+/// A matrix, its preconditioner and the CG vectors that a time loop keeps from one solve
+/// to the next: the viscous step and the PPE of a step run one after the other and share
+/// one, so a step allocates (and page-faults) nothing for them once the sizes have
+/// settled, and holds one matrix at a time. Results do not depend on it.
+///
+/// Use: [`assemble`](Self::assemble), then [`precondition`](Self::precondition), then one
+/// or more [`solve`](Self::solve)s with that matrix.
+#[derive(Clone, Debug, Default)]
+pub struct SolveWorkspace {
+    matrix: CsrMatrix,
+    cg: CgWorkspace,
+    jacobi: Jacobi,
+    two_level: TwoLevel,
+    aggregates: Aggregates,
+    active: Active,
+}
+
+impl SolveWorkspace {
+    /// The matrix of the last [`assemble`](Self::assemble).
+    pub fn matrix(&self) -> &CsrMatrix {
+        &self.matrix
+    }
+
+    /// Assemble an `n`-row matrix into the reused storage ([`CsrMatrix::assemble`]).
+    pub fn assemble(&mut self, n: usize, row: impl Fn(usize, &mut Vec<(u32, f64)>) + Sync) {
+        self.matrix.assemble(n, row);
+    }
+
+    /// Set up the preconditioner of the assembled matrix: with `coarse_cell = Some(h)`
+    /// two-level over the cells of spacing h (m) of the rows' positions `pos(row)`,
+    /// else Jacobi (`pos` unused).
+    pub fn precondition<const D: usize>(
+        &mut self,
+        coarse_cell: Option<f64>,
+        pos: impl Fn(usize) -> [f64; D] + Sync,
+    ) {
+        match coarse_cell {
+            Some(h) => {
+                self.aggregates.by_cells(self.matrix.n(), pos, h);
+                self.two_level.build(&self.matrix, &self.aggregates);
+                self.active = Active::TwoLevel;
+            }
+            None => {
+                self.jacobi.build(&self.matrix);
+                self.active = Active::Jacobi;
+            }
+        }
+    }
+
+    /// Solve A x = b with the assembled matrix and its preconditioner, starting from `x`.
+    pub fn solve(
+        &mut self,
+        b: &[f64],
+        x: &mut [f64],
+        params: &CgParams,
+    ) -> Result<CgInfo, SolverError> {
+        let Self {
+            matrix,
+            cg: work,
+            jacobi,
+            two_level,
+            active,
+            ..
+        } = self;
+        match active {
+            Active::Jacobi => {
+                assert_eq!(jacobi.rows(), matrix.n(), "precondition() not called");
+                cg(matrix, b, x, params, jacobi, work)
+            }
+            Active::TwoLevel => cg(matrix, b, x, params, two_level, work),
+        }
+    }
+}

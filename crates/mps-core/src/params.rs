@@ -113,8 +113,8 @@ pub struct PpeParams {
     pub clamp_negative: bool,
     /// Two-level preconditioning of the CG solve ([`crate::linalg::TwoLevel`]): size of
     /// the coarse cells that group the unknowns into aggregates, in units of l0, 2 to
-    /// 1000; `None` = Jacobi only. Default `Some(5.0)` (PPE iterations of the peer dam
-    /// break 217 → 18 per step, docs/benchmarks.md). TOML: a number, or `false` for off
+    /// 1000; `None` = Jacobi only. Default `Some(5.0)` (the choice of 5 l0:
+    /// docs/decisions.md, Linear solvers; gains: docs/benchmarks.md). TOML: a number, or `false` for off
     /// (absent = the default); the former spelling `0` for off is refused.
     #[serde(with = "cell_or_off")]
     pub coarse_cell: Option<f64>,
@@ -149,9 +149,8 @@ pub struct ViscousParams {
     /// does not balance. Without it (false, the classic non-incremental MPS split) the
     /// predictor diffuses the whole of gravity; when μΔt/(ρ l0²) ≫ 1 (bi-viscosity plugs)
     /// the walls then carry part of the weight through viscous stress and the pressure
-    /// falls below hydrostatic (measured: half of ρ g h in a resting heap, μ ≈ 200 Pa·s,
-    /// docs/validation.md §7c; a μ = 200 Pa·s column 13.5 % low, §2). Unstable in a
-    /// closed channel at μΔt/(ρ l0²) ≈ 6·10⁵ (docs/decisions.md).
+    /// falls below hydrostatic. Unstable in a closed channel at μΔt/(ρ l0²) ≈ 6·10⁵.
+    /// Measurements: docs/decisions.md, "Incremental projection".
     pub incremental_pressure: bool,
     /// Viscosity of the no-slip wall coupling (default `wall-shear`): `particle` uses the
     /// fluid particle's own μ_i (from its neighbourhood-averaged shear rate);
@@ -159,8 +158,8 @@ pub struct ViscousParams {
     /// particles next to the wall (d_i < l0; farther ones keep μ_i), so the stress passed
     /// to the wall is the law's stress at the shear the wall term applies.
     /// With `particle` a yield-stress layer a few particles thick reads a smoothed γ̇ below
-    /// γ̇c next to the plate, takes the unyielded viscosity there, and the plate carries
-    /// about twice τy (docs/validation.md §4a, §7c).
+    /// γ̇c next to the plate and takes the unyielded viscosity there (measurements:
+    /// docs/decisions.md, "Wall law for the no-slip coupling").
     pub wall_viscosity: WallViscosityModel,
     /// Moment-corrected viscous Laplacian: each fluid particle's pair weights carry a
     /// tensor that makes the operator exact for quadratic fields on its current
@@ -171,8 +170,7 @@ pub struct ViscousParams {
     pub moment_corrected: bool,
     /// Two-level preconditioning of the CG solves ([`crate::linalg::TwoLevel`]): coarse
     /// cell size in units of l0, 2 to 1000; `None` = Jacobi only. Default `Some(5.0)`
-    /// (viscous iterations of the bleeding test 323 → 57 per step at 4 l0,
-    /// docs/benchmarks.md). Used only in steps whose diffusion number max μΔt/(ρ l0²)
+    /// (gains: docs/benchmarks.md). Used only in steps whose diffusion number max μΔt/(ρ l0²)
     /// exceeds [`crate::viscous::TWO_LEVEL_MIN_DIFFUSION`] (not for water). TOML: a
     /// number, or `false` for off (absent = the default); `0` is refused.
     #[serde(with = "cell_or_off")]

@@ -35,6 +35,7 @@ pub mod runner;
 pub mod shifting;
 pub mod solver;
 pub mod sparse;
+pub mod step;
 pub mod step_info;
 pub mod vecn;
 pub mod viscous;

@@ -1,0 +1,99 @@
+//! Stage: the pressure correction uⁿ⁺¹ = u* − Δt/ρ ∇p at x*, collisions, and
+//! xⁿ⁺¹ = x* + Δt (uⁿ⁺¹ − u*) = xⁿ + Δt uⁿ⁺¹.
+
+use super::predictor::Prediction;
+use crate::collision;
+use crate::operators::{self, Stencil};
+use crate::params::{GradientKind, GradientReference};
+use crate::particles::Kind;
+use crate::solver::Simulation;
+use crate::vecn::Vector;
+
+impl<const D: usize> Simulation<D> {
+    /// Corrected velocities and positions at tⁿ⁺¹ (`st` holds x*).
+    pub(super) fn correction(
+        &self,
+        st: &Stencil<D>,
+        pressure: &[f64],
+        pred: &Prediction<D>,
+        dt: f64,
+    ) -> (Vec<Vector<D>>, Vec<Vector<D>>) {
+        let p = &self.particles;
+        let grad = self.pressure_gradient(st, pressure, self.params.gradient.reference);
+        let mut new_vel = pred.u_star.clone();
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                let f = dt / p.density[i];
+                for k in 0..D {
+                    new_vel[i][k] -= f * grad[i][k];
+                }
+            }
+        }
+        if self.params.collision.enabled {
+            new_vel = collision::apply(st, &p.kind, &p.density, &new_vel, &self.params.collision);
+        }
+        let mut new_pos = pred.x_star.clone();
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                for k in 0..D {
+                    new_pos[i][k] += dt * (new_vel[i][k] - pred.u_star[i][k]);
+                }
+            }
+        }
+        (new_vel, new_pos)
+    }
+
+    /// Pressure gradient on `st` with the configured model (fluid particles; zero on
+    /// walls and dummies). Dummies do not enter.
+    fn pressure_gradient(
+        &self,
+        st: &Stencil<D>,
+        pressure: &[f64],
+        pref: GradientReference,
+    ) -> Vec<Vector<D>> {
+        let kind = &self.particles.kind;
+        let not_dummy = |j: usize| kind[j] != Kind::Dummy;
+        let is_fluid = |i: usize| kind[i] == Kind::Fluid;
+        let reference = |i: usize| match pref {
+            GradientReference::Own => pressure[i],
+            GradientReference::NeighbourMin => {
+                let mut m = pressure[i];
+                st.pairs(i, st.consts.re_nd, |j, _, _| {
+                    if not_dummy(j) {
+                        m = m.min(pressure[j]);
+                    }
+                });
+                m
+            }
+        };
+        let corr = match self.params.gradient.kind {
+            GradientKind::Corrected => {
+                Some(operators::correction_matrices_for(st, not_dummy, is_fluid))
+            }
+            GradientKind::Standard => None,
+        };
+        operators::gradient(
+            st,
+            pressure,
+            corr.as_deref(),
+            not_dummy,
+            reference,
+            is_fluid,
+        )
+    }
+
+    /// The pressure force per unit mass −∇p/ρ on `st` (fluid particles), for the
+    /// incremental predictor: the correction's own operator, so the two balance where
+    /// the viscous step does not act (alternatives measured: docs/decisions.md,
+    /// "Incremental projection").
+    pub(super) fn pressure_accel(&self, st: &Stencil<D>, pressure: &[f64]) -> Vec<Vector<D>> {
+        let rho = &self.particles.density;
+        let mut a = self.pressure_gradient(st, pressure, self.params.gradient.reference);
+        for (i, v) in a.iter_mut().enumerate() {
+            for x in v.iter_mut() {
+                *x = if rho[i] > 0.0 { -*x / rho[i] } else { 0.0 };
+            }
+        }
+        a
+    }
+}

@@ -1,0 +1,50 @@
+//! Stage: particle shifting and the wall guard at xⁿ⁺¹.
+
+use crate::collision;
+use crate::operators::Stencil;
+use crate::shifting;
+use crate::solver::Simulation;
+use crate::vecn::Vector;
+
+impl<const D: usize> Simulation<D> {
+    /// Shift `pos` ([`crate::shifting`]) and then move particles that came too close to
+    /// a wall surface back in front of it ([`collision::wall_guard`]). `st` gives the
+    /// neighbour list (its positions are replaced by `pos`); `surface` the free surface
+    /// found at x*.
+    pub(super) fn shift_and_guard(
+        &self,
+        st: &Stencil<D>,
+        surface: &[bool],
+        pos: &mut [Vector<D>],
+        vel: &mut [Vector<D>],
+        dt: f64,
+    ) {
+        let p = &self.particles;
+        if self.params.shifting.enabled {
+            let st_new = Stencil { pos: &*pos, ..*st };
+            let shift =
+                shifting::displacements(&st_new, &p.kind, surface, vel, dt, &self.params.shifting);
+            for (x, d) in pos.iter_mut().zip(&shift) {
+                for k in 0..D {
+                    x[k] += d[k];
+                }
+            }
+        }
+        if self.params.collision.enabled && self.params.collision.wall_gap >= 0.0 {
+            let st_new = Stencil { pos: &*pos, ..*st };
+            let fixes = collision::wall_guard(
+                &st_new,
+                &p.kind,
+                &p.wall_distance,
+                vel,
+                &self.params.collision,
+            );
+            for (i, f) in fixes.into_iter().enumerate() {
+                if let Some((x, u)) = f {
+                    pos[i] = x;
+                    vel[i] = u;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,88 @@
+//! Stage: the viscosity field μ_i at xⁿ from the shear rate, and the viscosity of the
+//! no-slip wall coupling.
+
+use crate::operators::{self, Stencil, MIN_LEN};
+use crate::params::{WallSlip, WallViscosityModel};
+use crate::particles::Kind;
+use crate::solver::Simulation;
+use crate::vecn::Vector;
+use crate::viscous;
+use rayon::prelude::*;
+
+impl<const D: usize> Simulation<D> {
+    /// Shear rate γ̇_i (1/s; zero for a Newtonian law) and viscosity μ_i (Pa·s; zero off
+    /// the fluid) at xⁿ.
+    pub(super) fn viscosity_field(&self, st: &Stencil<D>) -> (Vec<f64>, Vec<f64>) {
+        let p = &self.particles;
+        let gamma: Vec<f64> = if self.rheology.is_newtonian() {
+            vec![0.0; p.len()]
+        } else {
+            self.shear_rate(st)
+        };
+        let time = self.time_s;
+        let rheo = &*self.rheology;
+        let mu: Vec<f64> = (0..p.len())
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .map(|i| {
+                if p.kind[i] == Kind::Fluid {
+                    rheo.viscosity(gamma[i], p.phase[i], time)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        (gamma, mu)
+    }
+
+    /// Shear rate from fluid and no-slip wall neighbours (free-slip walls and dummies are
+    /// left out); with `mirror_shear_rate` a no-slip wall particle carries the mirrored
+    /// velocity of the viscous step (exact for a linear profile at the wall), else its
+    /// own wall velocity.
+    fn shear_rate(&self, st: &Stencil<D>) -> Vec<f64> {
+        let p = &self.particles;
+        let is_fluid = |i: usize| p.kind[i] == Kind::Fluid;
+        let slip = &self.body_slip;
+        let mirror = self.params.viscous.mirror_shear_rate;
+        let no_slip_wall =
+            |j: usize| p.kind[j] == Kind::Wall && slip[p.body[j] as usize] == WallSlip::NoSlip;
+        let include = |j: usize| p.kind[j] == Kind::Fluid || no_slip_wall(j);
+        let gaps = if mirror {
+            viscous::wall_gaps(
+                st,
+                &p.kind,
+                &p.body,
+                slip,
+                &p.wall_distance,
+                self.consts.re_nd,
+            )
+        } else {
+            Vec::new()
+        };
+        let corr_g = operators::correction_matrices_for(st, include, is_fluid);
+        let u = |i: usize, j: usize| -> Vector<D> {
+            if i == j || p.kind[j] == Kind::Fluid || !mirror {
+                return p.vel[j];
+            }
+            let (uw, ui) = (p.vel[j], p.vel[i]);
+            let s = p.wall_distance[j] / gaps[i];
+            let mut v = uw;
+            for k in 0..D {
+                v[k] -= s * (ui[k] - uw[k]);
+            }
+            v
+        };
+        let g = operators::velocity_gradient(st, u, &corr_g, include, is_fluid);
+        g.iter().map(operators::shear_rate).collect()
+    }
+
+    /// Whether the viscous step takes the wall coupling's viscosity from the rheology at
+    /// the wall shear rate ([`WallViscosityModel::WallShear`], non-Newtonian laws only)
+    /// rather than the particle's own μ_i.
+    pub(super) fn wall_shear_viscosity(&self) -> bool {
+        match self.params.viscous.wall_viscosity {
+            WallViscosityModel::WallShear => !self.rheology.is_newtonian(),
+            WallViscosityModel::Particle => false,
+        }
+    }
+}

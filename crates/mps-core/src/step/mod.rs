@@ -2,18 +2,18 @@
 //! `stepForward`). One step from (xⁿ, uⁿ):
 //! 1. Δt from the Courant number (no viscous limit: viscosity is implicit,
 //!    [`Simulation::next_dt`]);
-//! 2. [`neighbours`]: grid and list at xⁿ with a skin (particles reordered by cell every
+//! 2. `neighbours`: grid and list at xⁿ with a skin (particles reordered by cell every
 //!    `reorder_interval` steps);
-//! 3. [`wall_motion`]: wall particles take their prescribed velocity at mid-step;
-//! 4. [`viscosity`]: velocity gradient → shear rate → viscosity μ_i at xⁿ;
-//! 5. [`predictor`]: implicit viscous step with body force → u* ([`crate::viscous`]);
+//! 3. `wall_motion`: wall particles take their prescribed velocity at mid-step;
+//! 4. `viscosity`: velocity gradient → shear rate → viscosity μ_i at xⁿ;
+//! 5. `predictor`: implicit viscous step with body force → u* ([`crate::viscous`]);
 //!    x* = xⁿ + Δt u*;
-//! 6. [`projection`]: number density, free surface and PPE at x* ([`crate::ppe`]);
-//! 7. [`correction`]: uⁿ⁺¹ = u* − Δt/ρ ∇p at x* (corrected gradient), collisions of
+//! 6. `projection`: number density, free surface and PPE at x* ([`crate::ppe`]);
+//! 7. `correction`: uⁿ⁺¹ = u* − Δt/ρ ∇p at x* (corrected gradient), collisions of
 //!    pairs closer than 0.5 l0 that approach ([`crate::collision`]),
 //!    xⁿ⁺¹ = xⁿ + Δt uⁿ⁺¹;
-//! 8. [`guards`]: particle shifting, wall guard ([`crate::collision::wall_guard`]);
-//! 9. [`commit`]: new state, periodic wrap, NaN and escape checks.
+//! 8. `guards`: particle shifting, wall guard ([`crate::collision::wall_guard`]);
+//! 9. `commit`: new state, periodic wrap, NaN and escape checks.
 
 mod commit;
 mod correction;

@@ -59,7 +59,7 @@ pub fn apply<const D: usize>(
 ///
 /// A wall or dummy particle j lies a distance d_j behind the wall surface
 /// (`Particles::wall_distance`), so a fluid particle a distance d_i in front of a planar
-/// wall is at least d_i + d_j from it. If r_ij < d_j + g (g = `wall_gap`·l0), the fluid
+/// wall is at least d_i + d_j from it. If r_ij < d_j + g (g = `wall_gap`·l0, `wall_gap` a fraction of l0), the fluid
 /// particle is closer than g to the surface, or behind it: it is moved back along x_ji by
 /// the worst violation, and its velocity component towards j is removed. This closes the
 /// diagonal gaps of a wall lattice (at 3-D corners a particle can slip between wall
@@ -71,9 +71,9 @@ pub fn wall_guard<const D: usize>(
     kind: &[Kind],
     wall_distance: &[f64],
     vel: &[Vector<D>],
-    params: &CollisionParams,
+    wall_gap: f64,
 ) -> Vec<Option<(Vector<D>, Vector<D>)>> {
-    let gap = params.wall_gap * st.consts.l0;
+    let gap = wall_gap * st.consts.l0;
     let reach = st.consts.re_nd;
     (0..st.len())
         .into_par_iter()

@@ -133,11 +133,12 @@ pub fn correction_matrices_for<const D: usize>(
 }
 
 /// Gradient ⟨∇φ⟩_i = C_i (1/n0) Σ_j (φ_j − φ̂_i) x_ij w / r² over neighbours with
-/// `include(j)`; `reference(i)` gives φ̂_i; `corr` = None means the standard C = d·I.
+/// `include(j)`; `reference(i)` gives φ̂_i; `corr` holds the inverse moment matrices C_i
+/// ([`correction_matrices_for`]).
 pub fn gradient<const D: usize>(
     st: &Stencil<D>,
     phi: &[f64],
-    corr: Option<&[Matrix<D>]>,
+    corr: &[Matrix<D>],
     include: impl Fn(usize) -> bool + Sync,
     reference: impl Fn(usize) -> f64 + Sync,
     active: impl Fn(usize) -> bool + Sync,
@@ -161,15 +162,7 @@ pub fn gradient<const D: usize>(
                     }
                 }
             });
-            match corr {
-                Some(c) => mat_vec(&c[i], &g),
-                None => {
-                    for v in g.iter_mut() {
-                        *v *= D as f64;
-                    }
-                    g
-                }
-            }
+            mat_vec(&corr[i], &g)
         })
         .collect()
 }
@@ -396,7 +389,7 @@ mod tests {
         }
     }
 
-    fn grad_error<const D: usize>(s: &Setup<D>, corrected: bool) -> f64 {
+    fn grad_error<const D: usize>(s: &Setup<D>) -> f64 {
         let st = Stencil {
             pos: &s.pos,
             nl: &s.nl,
@@ -407,14 +400,7 @@ mod tests {
         let a: Vector<D> = std::array::from_fn(|k| 1.0 + k as f64);
         let phi: Vec<f64> = s.pos.iter().map(|x| crate::vecn::dot(&a, x)).collect();
         let corr = correction_matrices(&st, |_| true);
-        let g = gradient(
-            &st,
-            &phi,
-            corrected.then_some(&corr[..]),
-            |_| true,
-            |i| phi[i],
-            |_| true,
-        );
+        let g = gradient(&st, &phi, &corr, |_| true, |i| phi[i], |_| true);
         s.centre
             .iter()
             .map(|&i| norm(&crate::vecn::sub(&g[i], &a)) / norm(&a))
@@ -442,33 +428,19 @@ mod tests {
     #[test]
     fn perfect_lattice_gradient_and_laplacian_are_exact() {
         let s2 = setup::<2>(0.0);
-        assert!(grad_error(&s2, false) < 1e-10);
-        assert!(grad_error(&s2, true) < 1e-10);
+        assert!(grad_error(&s2) < 1e-10);
         assert!(lap_error(&s2, LaplacianKind::Standard) < 1e-10);
         assert!(lap_error(&s2, LaplacianKind::HigherOrder) < 1e-10);
         let s3 = setup::<3>(0.0);
-        assert!(grad_error(&s3, true) < 1e-10);
+        assert!(grad_error(&s3) < 1e-10);
         assert!(lap_error(&s3, LaplacianKind::Standard) < 1e-10);
         assert!(lap_error(&s3, LaplacianKind::HigherOrder) < 1e-10);
     }
 
     #[test]
-    fn jittered_lattice_corrected_gradient_is_exact_standard_is_not() {
-        for (s_std, s_cor) in [
-            (
-                grad_error(&setup::<2>(0.1), false),
-                grad_error(&setup::<2>(0.1), true),
-            ),
-            (
-                grad_error(&setup::<3>(0.1), false),
-                grad_error(&setup::<3>(0.1), true),
-            ),
-        ] {
+    fn jittered_lattice_corrected_gradient_is_exact() {
+        for s_cor in [grad_error(&setup::<2>(0.1)), grad_error(&setup::<3>(0.1))] {
             assert!(s_cor < 1e-10, "corrected gradient error {s_cor}");
-            assert!(
-                s_std > 1e-3,
-                "standard gradient should show its error, got {s_std}"
-            );
         }
     }
 

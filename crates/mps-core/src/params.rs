@@ -58,27 +58,6 @@ pub enum LaplacianKind {
     HigherOrder,
 }
 
-/// Pressure-gradient model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum GradientKind {
-    /// Koshizuka's d/n0 Σ (pj − p̂i) x_ij w / r².
-    Standard,
-    /// First-order-consistent: the standard sum premultiplied by the inverse moment
-    /// matrix C_i = [(1/n0) Σ w x_ij⊗x_ij / r²]⁻¹.
-    Corrected,
-}
-
-/// Reference pressure p̂i subtracted in the gradient.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum GradientReference {
-    /// p̂i = pi: exact for linear fields (with `corrected`).
-    Own,
-    /// p̂i = min(pi, min_j pj): purely repulsive pair forces (Koshizuka's stabilisation).
-    NeighbourMin,
-}
-
 /// Velocity condition at walls.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -217,25 +196,6 @@ impl Default for ViscousParams {
     }
 }
 
-/// Pressure gradient.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct GradientParams {
-    /// Gradient model (default `corrected`).
-    pub kind: GradientKind,
-    /// Reference pressure (default `neighbour-min`).
-    pub reference: GradientReference,
-}
-
-impl Default for GradientParams {
-    fn default() -> Self {
-        Self {
-            kind: GradientKind::Corrected,
-            reference: GradientReference::NeighbourMin,
-        }
-    }
-}
-
 /// Free-surface detection.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -260,12 +220,11 @@ impl Default for FreeSurfaceParams {
     }
 }
 
-/// Particle shifting (Lind et al. 2012 concentration-gradient form).
+/// Particle shifting (Lind et al. 2012 concentration-gradient form). On by default;
+/// `shifting = false` under `[solver]` switches it off ([`SolverParams::shifting`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ShiftingParams {
-    /// Enable shifting (default true).
-    pub enabled: bool,
     /// Coefficient A in δr = −A l0 |u| Δt ∇C (dimensionless, default 2).
     pub coefficient: f64,
     /// Cap on |δr| as a fraction of l0 per step (default 0.1).
@@ -275,36 +234,34 @@ pub struct ShiftingParams {
 impl Default for ShiftingParams {
     fn default() -> Self {
         Self {
-            enabled: true,
             coefficient: 2.0,
             max_fraction: 0.1,
         }
     }
 }
 
-/// Particle collision model.
+/// Particle collision model (and the wall guard). On by default; `collision = false`
+/// under `[solver]` switches both off ([`SolverParams::collision`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CollisionParams {
-    /// Enable collisions (default true).
-    pub enabled: bool,
     /// Collision distance as a fraction of l0 (default 0.5, as MPS-Basic).
     pub distance: f64,
     /// Restitution coefficient e in [0, 1] (default 0.2, as MPS-Basic).
     pub restitution: f64,
-    /// Wall guard: smallest distance of a fluid particle in front of a wall surface, as
-    /// a fraction of l0 (default 0.25; the first fluid layer starts at 0.5). Negative
-    /// disables the guard.
-    pub wall_gap: f64,
+    /// Wall guard ([`crate::collision::wall_guard`]): smallest distance of a fluid
+    /// particle in front of a wall surface, as a fraction of l0 in [0, 1] (default 0.25;
+    /// the first fluid layer starts at 0.5). `wall_gap = false` switches the guard off.
+    #[serde(with = "off_or")]
+    pub wall_gap: Option<f64>,
 }
 
 impl Default for CollisionParams {
     fn default() -> Self {
         Self {
-            enabled: true,
             distance: 0.5,
             restitution: 0.2,
-            wall_gap: 0.25,
+            wall_gap: Some(0.25),
         }
     }
 }
@@ -343,14 +300,16 @@ pub struct SolverParams {
     pub ppe: PpeParams,
     /// Implicit viscosity.
     pub viscous: ViscousParams,
-    /// Pressure gradient.
-    pub gradient: GradientParams,
     /// Free-surface detection.
     pub free_surface: FreeSurfaceParams,
-    /// Particle shifting.
-    pub shifting: ShiftingParams,
-    /// Collision model.
-    pub collision: CollisionParams,
+    /// Particle shifting (default on): a `[solver.shifting]` table sets its parameters,
+    /// `shifting = false` switches it off (`None`).
+    #[serde(with = "off_or")]
+    pub shifting: Option<ShiftingParams>,
+    /// Collision model and wall guard (default on): a `[solver.collision]` table sets
+    /// its parameters, `collision = false` switches both off (`None`).
+    #[serde(with = "off_or")]
+    pub collision: Option<CollisionParams>,
 }
 
 impl Default for SolverParams {
@@ -368,18 +327,16 @@ impl Default for SolverParams {
             wall_slip: WallSlip::NoSlip,
             ppe: PpeParams::default(),
             viscous: ViscousParams::default(),
-            gradient: GradientParams::default(),
             free_surface: FreeSurfaceParams::default(),
-            shifting: ShiftingParams::default(),
-            collision: CollisionParams::default(),
+            shifting: Some(ShiftingParams::default()),
+            collision: Some(CollisionParams::default()),
         }
     }
 }
 
 impl SolverParams {
-    /// Laplacian radius factor for dimension `d`.
-    pub fn re_lap_factor_for(&self, d: usize) -> f64 {
-        let _ = d;
+    /// Laplacian radius as a multiple of l0 (`re_lap_factor`, default 2.1 in 2-D and 3-D).
+    pub fn re_lap_factor(&self) -> f64 {
         self.re_lap_factor.unwrap_or(2.1)
     }
 
@@ -400,13 +357,7 @@ impl SolverParams {
     pub fn validate(&self, dim: usize) -> Result<(), ParamError> {
         check_range("spacing", self.spacing, 0.0, f64::INFINITY, false)?;
         check_range("re_nd_factor", self.re_nd_factor, 1.0, 5.0, false)?;
-        check_range(
-            "re_lap_factor",
-            self.re_lap_factor_for(dim),
-            1.0,
-            5.0,
-            false,
-        )?;
+        check_range("re_lap_factor", self.re_lap_factor(), 1.0, 5.0, false)?;
         if let Some(g) = &self.gravity {
             if g.len() != dim {
                 return Err(ParamError::new(
@@ -483,35 +434,93 @@ impl SolverParams {
             2.0,
             true,
         )?;
-        check_range(
-            "collision.distance",
-            self.collision.distance,
-            0.0,
-            1.0,
-            true,
-        )?;
-        check_range(
-            "collision.restitution",
-            self.collision.restitution,
-            0.0,
-            1.0,
-            true,
-        )?;
-        check_range(
-            "shifting.coefficient",
-            self.shifting.coefficient,
-            0.0,
-            100.0,
-            true,
-        )?;
-        check_range(
-            "shifting.max_fraction",
-            self.shifting.max_fraction,
-            0.0,
-            1.0,
-            true,
-        )?;
+        if let Some(c) = &self.collision {
+            c.validate()?;
+        }
+        if let Some(s) = &self.shifting {
+            s.validate()?;
+        }
         Ok(())
+    }
+}
+
+impl CollisionParams {
+    /// Refuse impossible values.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("collision.distance", self.distance, 0.0, 1.0, true)?;
+        check_range("collision.restitution", self.restitution, 0.0, 1.0, true)?;
+        if let Some(g) = self.wall_gap {
+            check_range("collision.wall_gap", g, 0.0, 1.0, true)?;
+        }
+        Ok(())
+    }
+}
+
+impl ShiftingParams {
+    /// Refuse impossible values.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("shifting.coefficient", self.coefficient, 0.0, 100.0, true)?;
+        check_range("shifting.max_fraction", self.max_fraction, 0.0, 1.0, true)
+    }
+}
+
+/// Serde form of an optional part of the model: `false` is `None` (off), anything else
+/// is the part's own form (a table, a number). Serialises `None` as `false`.
+mod off_or {
+    use serde::de::{self, value, Deserializer, IntoDeserializer, Visitor};
+    use serde::{Deserialize, Serialize, Serializer};
+    use std::fmt;
+    use std::marker::PhantomData;
+
+    pub fn serialize<S: Serializer, T: Serialize>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(x) => x.serialize(s),
+            None => s.serialize_bool(false),
+        }
+    }
+
+    pub fn deserialize<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+    where
+        D: Deserializer<'de>,
+        T: Deserialize<'de>,
+    {
+        d.deserialize_any(OffOr(PhantomData))
+    }
+
+    struct OffOr<T>(PhantomData<T>);
+
+    impl<'de, T: Deserialize<'de>> Visitor<'de> for OffOr<T> {
+        type Value = Option<T>;
+
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("`false` (off) or the settings")
+        }
+
+        fn visit_bool<E: de::Error>(self, v: bool) -> Result<Self::Value, E> {
+            if v {
+                Err(E::custom(
+                    "`true` is not a setting: omit the key for the default, or give the settings",
+                ))
+            } else {
+                Ok(None)
+            }
+        }
+
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+            T::deserialize(v.into_deserializer()).map(Some)
+        }
+
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+            T::deserialize(v.into_deserializer()).map(Some)
+        }
+
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+            T::deserialize(v.into_deserializer()).map(Some)
+        }
+
+        fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+            T::deserialize(value::MapAccessDeserializer::new(map)).map(Some)
+        }
     }
 }
 
@@ -543,5 +552,41 @@ mod tests {
         assert_eq!(ok.ppe.rel_tol, 1e-8);
         let e = toml::from_str::<SolverParams>("[ppe]\nrel_tolerance = 1e-8\n").unwrap_err();
         assert!(e.to_string().contains("rel_tolerance"), "{e}");
+    }
+
+    #[test]
+    fn optional_parts_are_switched_off_by_false() {
+        let on: SolverParams = toml::from_str("[shifting]\ncoefficient = 1.5\n").unwrap();
+        assert_eq!(on.shifting.as_ref().unwrap().coefficient, 1.5);
+        assert_eq!(on.shifting.as_ref().unwrap().max_fraction, 0.1);
+        assert_eq!(on.collision, Some(CollisionParams::default()));
+        let off: SolverParams = toml::from_str("shifting = false\ncollision = false\n").unwrap();
+        assert_eq!((off.shifting, off.collision), (None, None));
+        let guard: SolverParams = toml::from_str("[collision]\nwall_gap = false\n").unwrap();
+        assert_eq!(guard.collision.as_ref().unwrap().wall_gap, None);
+        let gap: SolverParams = toml::from_str("[collision]\nwall_gap = 0\n").unwrap();
+        assert_eq!(gap.collision.unwrap().wall_gap, Some(0.0));
+        assert!(toml::from_str::<SolverParams>("shifting = true\n").is_err());
+        let e = toml::from_str::<SolverParams>("[shifting]\nenabled = true\n").unwrap_err();
+        assert!(e.to_string().contains("enabled"), "{e}");
+        let bad = SolverParams {
+            collision: Some(CollisionParams {
+                wall_gap: Some(-0.1),
+                ..Default::default()
+            }),
+            ..Default::default()
+        };
+        assert_eq!(bad.validate(2).unwrap_err().field, "collision.wall_gap");
+    }
+
+    #[test]
+    fn off_round_trips_through_json() {
+        let p = SolverParams {
+            shifting: None,
+            ..Default::default()
+        };
+        let j = serde_json::to_string(&p).unwrap();
+        assert!(j.contains("\"shifting\":false"), "{j}");
+        assert_eq!(serde_json::from_str::<SolverParams>(&j).unwrap(), p);
     }
 }

@@ -77,11 +77,8 @@ impl<const D: usize> Simulation<D> {
                 )));
             }
         }
-        let consts = LatticeConstants::new::<D>(
-            l0,
-            params.re_nd_factor * l0,
-            params.re_lap_factor_for(D) * l0,
-        );
+        let consts =
+            LatticeConstants::new::<D>(l0, params.re_nd_factor * l0, params.re_lap_factor() * l0);
         if let Some(a) = domain.periodic {
             let need = 2.0 * consts.re_nd.max(consts.re_lap) + l0;
             if domain.extent(a) < need {

@@ -4,7 +4,6 @@
 use super::predictor::Prediction;
 use crate::collision;
 use crate::operators::{self, Stencil};
-use crate::params::{GradientKind, GradientReference};
 use crate::particles::Kind;
 use crate::solver::Simulation;
 use crate::vecn::Vector;
@@ -19,7 +18,7 @@ impl<const D: usize> Simulation<D> {
         dt: f64,
     ) -> (Vec<Vector<D>>, Vec<Vector<D>>) {
         let p = &self.particles;
-        let grad = self.pressure_gradient(st, pressure, self.params.gradient.reference);
+        let grad = self.pressure_gradient(st, pressure);
         let mut new_vel = pred.u_star.clone();
         for i in 0..p.len() {
             if p.kind[i] == Kind::Fluid {
@@ -29,8 +28,8 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         }
-        if self.params.collision.enabled {
-            new_vel = collision::apply(st, &p.kind, &p.density, &new_vel, &self.params.collision);
+        if let Some(c) = &self.params.collision {
+            new_vel = collision::apply(st, &p.kind, &p.density, &new_vel, c);
         }
         let mut new_pos = pred.x_star.clone();
         for i in 0..p.len() {
@@ -43,43 +42,27 @@ impl<const D: usize> Simulation<D> {
         (new_vel, new_pos)
     }
 
-    /// Pressure gradient on `st` with the configured model (fluid particles; zero on
-    /// walls and dummies). Dummies do not enter.
-    fn pressure_gradient(
-        &self,
-        st: &Stencil<D>,
-        pressure: &[f64],
-        pref: GradientReference,
-    ) -> Vec<Vector<D>> {
+    /// Pressure gradient on `st` (fluid particles; zero on walls and dummies; dummies do
+    /// not enter): the corrected gradient (inverse moment matrix) with the
+    /// neighbour-minimum reference p̂_i = min(p_i, min_j p_j), so that pair forces are
+    /// purely repulsive (Koshizuka's stabilisation). The uncorrected gradient and the
+    /// particle's own pressure as reference were measured and removed
+    /// (docs/decisions.md, "Pressure gradient").
+    fn pressure_gradient(&self, st: &Stencil<D>, pressure: &[f64]) -> Vec<Vector<D>> {
         let kind = &self.particles.kind;
         let not_dummy = |j: usize| kind[j] != Kind::Dummy;
         let is_fluid = |i: usize| kind[i] == Kind::Fluid;
-        let reference = |i: usize| match pref {
-            GradientReference::Own => pressure[i],
-            GradientReference::NeighbourMin => {
-                let mut m = pressure[i];
-                st.pairs(i, st.consts.re_nd, |j, _, _| {
-                    if not_dummy(j) {
-                        m = m.min(pressure[j]);
-                    }
-                });
-                m
-            }
+        let reference = |i: usize| {
+            let mut m = pressure[i];
+            st.pairs(i, st.consts.re_nd, |j, _, _| {
+                if not_dummy(j) {
+                    m = m.min(pressure[j]);
+                }
+            });
+            m
         };
-        let corr = match self.params.gradient.kind {
-            GradientKind::Corrected => {
-                Some(operators::correction_matrices_for(st, not_dummy, is_fluid))
-            }
-            GradientKind::Standard => None,
-        };
-        operators::gradient(
-            st,
-            pressure,
-            corr.as_deref(),
-            not_dummy,
-            reference,
-            is_fluid,
-        )
+        let corr = operators::correction_matrices_for(st, not_dummy, is_fluid);
+        operators::gradient(st, pressure, &corr, not_dummy, reference, is_fluid)
     }
 
     /// The pressure force per unit mass −∇p/ρ on `st` (fluid particles), for the
@@ -88,7 +71,7 @@ impl<const D: usize> Simulation<D> {
     /// "Incremental projection").
     pub(super) fn pressure_accel(&self, st: &Stencil<D>, pressure: &[f64]) -> Vec<Vector<D>> {
         let rho = &self.particles.density;
-        let mut a = self.pressure_gradient(st, pressure, self.params.gradient.reference);
+        let mut a = self.pressure_gradient(st, pressure);
         for (i, v) in a.iter_mut().enumerate() {
             for x in v.iter_mut() {
                 *x = if rho[i] > 0.0 { -*x / rho[i] } else { 0.0 };

@@ -20,25 +20,18 @@ impl<const D: usize> Simulation<D> {
         dt: f64,
     ) {
         let p = &self.particles;
-        if self.params.shifting.enabled {
+        if let Some(shifting) = &self.params.shifting {
             let st_new = Stencil { pos: &*pos, ..*st };
-            let shift =
-                shifting::displacements(&st_new, &p.kind, surface, vel, dt, &self.params.shifting);
+            let shift = shifting::displacements(&st_new, &p.kind, surface, vel, dt, shifting);
             for (x, d) in pos.iter_mut().zip(&shift) {
                 for k in 0..D {
                     x[k] += d[k];
                 }
             }
         }
-        if self.params.collision.enabled && self.params.collision.wall_gap >= 0.0 {
+        if let Some(gap) = self.params.collision.as_ref().and_then(|c| c.wall_gap) {
             let st_new = Stencil { pos: &*pos, ..*st };
-            let fixes = collision::wall_guard(
-                &st_new,
-                &p.kind,
-                &p.wall_distance,
-                vel,
-                &self.params.collision,
-            );
+            let fixes = collision::wall_guard(&st_new, &p.kind, &p.wall_distance, vel, gap);
             for (i, f) in fixes.into_iter().enumerate() {
                 if let Some((x, u)) = f {
                     pos[i] = x;

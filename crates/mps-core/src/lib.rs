@@ -34,6 +34,7 @@ pub mod rheology;
 pub mod runner;
 pub mod shifting;
 pub mod solver;
+pub mod step;
 pub mod step_info;
 pub mod vecn;
 pub mod viscous;

@@ -1,0 +1,60 @@
+//! Stage: the viscosity field μ_i at xⁿ from the shear rate, and the viscosity of the
+//! no-slip wall coupling.
+
+use crate::operators::{self, Stencil, MIN_LEN};
+use crate::params::{WallSlip, WallViscosityModel};
+use crate::particles::Kind;
+use crate::solver::Simulation;
+use rayon::prelude::*;
+
+impl<const D: usize> Simulation<D> {
+    /// Shear rate γ̇_i (1/s; zero for a Newtonian law) and viscosity μ_i (Pa·s; zero off
+    /// the fluid) at xⁿ.
+    pub(super) fn viscosity_field(&self, st: &Stencil<D>) -> (Vec<f64>, Vec<f64>) {
+        let p = &self.particles;
+        let gamma: Vec<f64> = if self.rheology.is_newtonian() {
+            vec![0.0; p.len()]
+        } else {
+            self.shear_rate(st)
+        };
+        let time = self.time_s;
+        let rheo = &*self.rheology;
+        let mu: Vec<f64> = (0..p.len())
+            .into_par_iter()
+            .with_min_len(MIN_LEN)
+            .map(|i| {
+                if p.kind[i] == Kind::Fluid {
+                    rheo.viscosity(gamma[i], p.phase[i], time)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        (gamma, mu)
+    }
+
+    /// Shear rate from fluid and no-slip wall neighbours (free-slip walls and dummies are
+    /// left out), a wall particle with its own wall velocity.
+    fn shear_rate(&self, st: &Stencil<D>) -> Vec<f64> {
+        let p = &self.particles;
+        let is_fluid = |i: usize| p.kind[i] == Kind::Fluid;
+        let slip = &self.body_slip;
+        let no_slip_wall =
+            |j: usize| p.kind[j] == Kind::Wall && slip[p.body[j] as usize] == WallSlip::NoSlip;
+        let include = |j: usize| p.kind[j] == Kind::Fluid || no_slip_wall(j);
+        let corr_g = operators::correction_matrices_for(st, include, is_fluid);
+        let u = |_: usize, j: usize| p.vel[j];
+        let g = operators::velocity_gradient(st, u, &corr_g, include, is_fluid);
+        g.iter().map(operators::shear_rate).collect()
+    }
+
+    /// Whether the viscous step takes the wall coupling's viscosity from the rheology at
+    /// the wall shear rate ([`WallViscosityModel::WallShear`], non-Newtonian laws only)
+    /// rather than the particle's own μ_i.
+    pub(super) fn wall_shear_viscosity(&self) -> bool {
+        match self.params.viscous.wall_viscosity {
+            WallViscosityModel::WallShear => !self.rheology.is_newtonian(),
+            WallViscosityModel::Particle => false,
+        }
+    }
+}

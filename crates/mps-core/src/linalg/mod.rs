@@ -1,5 +1,5 @@
 //! Linear algebra: block-CSR matrices ([`csr`]), one preconditioned conjugate-gradient
-//! loop ([`cg`]) generic over its [`Preconditioner`] (Jacobi, or two-level with an
+//! loop ([`cg()`](cg::cg)) generic over its [`Preconditioner`] (Jacobi, or two-level with an
 //! aggregation coarse space, [`precond`]), and the assemble-and-solve path shared by the
 //! PPE and the viscous step ([`system`]).
 //!

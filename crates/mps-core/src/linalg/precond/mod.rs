@@ -1,4 +1,4 @@
-//! Preconditioners of the CG solve ([`crate::linalg::cg`]): the diagonal ([`Jacobi`]) and
+//! Preconditioners of the CG solve ([`crate::linalg::cg()`]): the diagonal ([`Jacobi`]) and
 //! the two-level balancing operator over an aggregation coarse space ([`TwoLevel`], with
 //! [`Aggregates`] and [`CoarseSpace`]).
 //!

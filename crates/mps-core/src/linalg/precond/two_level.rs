@@ -5,7 +5,7 @@ use super::{Aggregates, CoarseSpace, Jacobi, Preconditioner, Update};
 use crate::linalg::csr::{dot, CsrMatrix, CHUNK};
 use rayon::prelude::*;
 
-/// M⁻¹ = Pᵀ J⁻¹ P + Q with the Jacobi smoother J (see [`super::coarse`]); the plain
+/// M⁻¹ = Pᵀ J⁻¹ P + Q with the Jacobi smoother J (see [`super::CoarseSpace`]); the plain
 /// Jacobi preconditioner if the coarse matrix of the last build was not positive
 /// definite or there were no aggregates.
 #[derive(Clone, Debug, Default)]

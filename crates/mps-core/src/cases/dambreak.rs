@@ -267,3 +267,130 @@ pub fn compare(series: &[(f64, f64)], a: f64, g: f64, up_to_t: f64) -> FrontComp
         max_front_error_percent: worst,
     }
 }
+
+/// Time shift ΔT between an instantly released column and Martin & Moyce's clock, which
+/// starts before their gate has cleared the column (first motion at T ≲ 0.23): fixed from
+/// the literature, never fitted per run (Landet et al. 2018: 0.20–0.30; Hirt & Nichols
+/// 1981: about 0.29). The simulation at T is compared with the experiment at T + ΔT.
+pub const LITERATURE_TIME_SHIFT: f64 = 0.25;
+
+/// Window of Martin–Moyce time T over which the shift-free front speed dZ/dT is fitted.
+pub const FRONT_SPEED_WINDOW: (f64, f64) = (1.19, 2.51);
+
+/// Samples of the piecewise-linear Z(T) used by [`front_speed_fit`] (uniform in T).
+const FRONT_SPEED_SAMPLES: usize = 1001;
+
+/// Like [`compare`], with the simulated clock shifted by `shift` (in T): each data point
+/// (T, Z) is compared with the simulated front at T − `shift`, i.e. Z_sim(T') against
+/// Z_MM(T' + shift). `shift = 0` gives the numbers of [`compare`]; the points carry the
+/// data time T.
+pub fn compare_shifted(
+    series: &[(f64, f64)],
+    a: f64,
+    g: f64,
+    up_to_t: f64,
+    shift: f64,
+) -> FrontComparison {
+    let ts = (a / (2.0 * g)).sqrt();
+    let mut points = Vec::new();
+    let mut worst: f64 = 0.0;
+    for &(tt, z) in MARTIN_MOYCE.iter().filter(|d| d.0 <= up_to_t) {
+        let Some(f) = interpolate(series, (tt - shift) * ts) else {
+            continue;
+        };
+        let zs = f / a;
+        let err = 100.0 * (zs - z).abs() / z;
+        worst = worst.max(err);
+        points.push((tt, z, zs, err));
+    }
+    FrontComparison {
+        points,
+        max_front_error_percent: worst,
+    }
+}
+
+/// Linear interpolation of a (t, value) series at `t`; `None` outside the series.
+fn interpolate(series: &[(f64, f64)], t: f64) -> Option<f64> {
+    let k = series.windows(2).position(|w| w[0].0 <= t && t <= w[1].0)?;
+    let (t0, f0) = series[k];
+    let (t1, f1) = series[k + 1];
+    Some(if t1 > t0 {
+        f0 + (f1 - f0) * (t - t0) / (t1 - t0)
+    } else {
+        f0
+    })
+}
+
+/// Least-squares slope of the piecewise-linear curve through `points` (x, y), sampled
+/// uniformly at [`FRONT_SPEED_SAMPLES`] abscissae over `[x0, x1]` (so an unevenly sampled
+/// series, such as one sample per adaptive time step, weighs every part of the window
+/// alike). `None` if the curve does not cover the window.
+pub fn front_speed_fit(points: &[(f64, f64)], x0: f64, x1: f64) -> Option<f64> {
+    let n = FRONT_SPEED_SAMPLES;
+    let xs: Vec<f64> = (0..n)
+        .map(|i| x0 + (x1 - x0) * i as f64 / (n - 1) as f64)
+        .collect();
+    let ys = xs
+        .iter()
+        .map(|&x| interpolate(points, x))
+        .collect::<Option<Vec<f64>>>()?;
+    let mx = xs.iter().sum::<f64>() / n as f64;
+    let my = ys.iter().sum::<f64>() / n as f64;
+    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
+    Some(sxy / sxx)
+}
+
+/// Shift-free front speed dZ/dT of a simulated (t, front) series (s, m) over
+/// [`FRONT_SPEED_WINDOW`], column width `a` (m), gravity `g` (m/s²).
+pub fn front_speed(series: &[(f64, f64)], a: f64, g: f64) -> Option<f64> {
+    let ts = (a / (2.0 * g)).sqrt();
+    let tz: Vec<(f64, f64)> = series.iter().map(|&(t, f)| (t / ts, f / a)).collect();
+    front_speed_fit(&tz, FRONT_SPEED_WINDOW.0, FRONT_SPEED_WINDOW.1)
+}
+
+/// Martin & Moyce's front speed dZ/dT over [`FRONT_SPEED_WINDOW`], by the same fit as
+/// [`front_speed`] on the piecewise-linear curve through [`MARTIN_MOYCE`] (1.127).
+pub fn front_speed_reference() -> f64 {
+    front_speed_fit(&MARTIN_MOYCE, FRONT_SPEED_WINDOW.0, FRONT_SPEED_WINDOW.1)
+        .expect("the data cover the window")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unshifted_comparison_is_compare() {
+        // A front moving at 1.2 a per unit T from Z = 1: both paths give the same bits.
+        let (a, g) = (0.1_f64, 9.81);
+        let ts = (a / (2.0 * g)).sqrt();
+        let series: Vec<(f64, f64)> = (0..400)
+            .map(|i| {
+                let t = i as f64 * 0.01;
+                (t * ts, a * (1.0 + 1.2 * t))
+            })
+            .collect();
+        let c = compare(&series, a, g, 3.0);
+        let s = compare_shifted(&series, a, g, 3.0, 0.0);
+        assert_eq!(c.points, s.points);
+        assert_eq!(c.max_front_error_percent, s.max_front_error_percent);
+        // Shifted by ΔT the simulated front is read ΔT earlier: 1.2 ΔT a less.
+        let s = compare_shifted(&series, a, g, 3.0, LITERATURE_TIME_SHIFT);
+        for (p, q) in s.points.iter().zip(&c.points) {
+            assert!((q.2 - p.2 - 1.2 * LITERATURE_TIME_SHIFT).abs() < 1e-9);
+        }
+        // The fitted speed of a straight line is its slope.
+        let v = front_speed(&series, a, g).unwrap();
+        assert!((v - 1.2).abs() < 1e-9, "{v}");
+    }
+
+    #[test]
+    fn reference_front_speed_from_the_data() {
+        // Least squares over the piecewise-linear data on T = 1.19-2.51 (the slope between
+        // the data points at 1.219 and 2.547 is 1.145).
+        let v = front_speed_reference();
+        assert!((v - 1.127).abs() < 5e-4, "{v}");
+        assert_eq!(front_speed_fit(&MARTIN_MOYCE, 0.5, 2.0), None);
+    }
+}

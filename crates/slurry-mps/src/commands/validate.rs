@@ -100,6 +100,10 @@ fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
     let stats = drive(&mut sim, &mut probe, opts, &format!("dambreak {D}D"))?;
     let a = case.column_width;
     let cmp = dambreak::compare(&probe.series, a, g, case.compare_up_to_t);
+    let shift = dambreak::LITERATURE_TIME_SHIFT;
+    let shifted = dambreak::compare_shifted(&probe.series, a, g, case.compare_up_to_t, shift);
+    let speed = dambreak::front_speed(&probe.series, a, g);
+    let speed_ref = dambreak::front_speed_reference();
     let rows: Vec<Vec<f64>> = probe
         .series
         .iter()
@@ -117,6 +121,11 @@ fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
         "spacing_m": solver.spacing,
         "column_width_m": a,
         "max_front_error_percent": cmp.max_front_error_percent,
+        "time_shift_T": shift,
+        "max_front_error_shifted_percent": shifted.max_front_error_percent,
+        "front_speed": speed,
+        "front_speed_reference": speed_ref,
+        "front_speed_window_T": dambreak::FRONT_SPEED_WINDOW,
         "compared_up_to_T": case.compare_up_to_t,
         "comparison": cmp.points.iter().map(|p| json!({"T": p.0, "Z_measured": p.1, "Z_simulated": p.2, "error_percent": p.3})).collect::<Vec<_>>(),
         "final_front_m": probe.series.last().map(|x| x.1),
@@ -144,6 +153,15 @@ fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
     println!(
         "  max front error (T <= {}): {:.2} %",
         case.compare_up_to_t, cmp.max_front_error_percent
+    );
+    println!(
+        "  with the literature time shift dT = {shift} (simulation at T vs data at T + dT): {:.2} %",
+        shifted.max_front_error_percent
+    );
+    let (t0, t1) = dambreak::FRONT_SPEED_WINDOW;
+    println!(
+        "  front speed dZ/dT over T = {t0}-{t1}: {} (Martin & Moyce {speed_ref:.3})",
+        speed.map_or("n/a".to_string(), |v| format!("{v:.3}"))
     );
     Ok(())
 }

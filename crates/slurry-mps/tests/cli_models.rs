@@ -1,0 +1,522 @@
+//! The fast models end to end (mix design, the paper's fits, the 1-D bleeding model, the
+//! study commands on the analytic flow model): summary keys, CSV columns, and recorded
+//! values.
+//!
+//! Recorded values come from the command quoted above each one (the code of 2026-12-17,
+//! issue 15). These models are deterministic and bit-reproducible on one machine and
+//! across thread counts, so they are compared with `REPRODUCIBLE` (1e-9 relative): any
+//! change of the arithmetic shows. Where a value is also a comparison with the paper or
+//! with a measurement, that check keeps its own, stated tolerance.
+
+mod common;
+
+use common::{assert_at, example, num, run_ok, run_summary, s, summary, tmp, REPRODUCIBLE};
+
+#[test]
+fn mix_reports_the_paper_case() {
+    let out = run_ok(&["mix", "--case", "Case-2"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // slurry-mps mix --case Case-2
+    assert_at(&v, &["density_kg_m3"], 1191.3747387076394, REPRODUCIBLE);
+}
+
+#[test]
+fn fit_all_writes_summary_with_stable_keys_and_values() {
+    let d = tmp("fit-all");
+    let out = run_ok(&["fit", "--out", s(&d)]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("Case-1") && stdout.contains("Case-2"),
+        "{stdout}"
+    );
+    let v = summary(&d);
+    assert_eq!(num(&v, &["threshold_mm"]), 180.0);
+    for case in ["Case-1", "Case-2"] {
+        let c = &v["cases"][case];
+        for k in ["f0_mm", "f_inf_mm", "alpha", "b", "r_squared"] {
+            num(c, &["eq8", k]);
+        }
+        assert!(c["eq8"]["fixed"].is_array());
+        for k in [
+            "tau_y0_pa",
+            "delta_tau_y_pa",
+            "tau_min",
+            "beta",
+            "r_squared",
+        ] {
+            num(c, &["eq9", k]);
+        }
+        assert!(c["eq9"]["std_errors"].is_object());
+        for k in ["tau_y0_pa", "a_thix_pa_per_min", "r_squared"] {
+            num(c, &["linear_buildup", k]);
+        }
+        assert!(c["eq9"]["at_24h"]["extrapolated"].as_bool().unwrap());
+    }
+    // slurry-mps fit --out DIR: the fitted parameters.
+    let c1 = &v["cases"]["Case-1"];
+    assert_at(c1, &["eq8", "alpha"], 0.0005298642794550998, REPRODUCIBLE);
+    assert_at(
+        c1,
+        &["eq9", "delta_tau_y_pa"],
+        108.73503712566705,
+        REPRODUCIBLE,
+    );
+    assert_at(c1, &["eq9", "beta"], 2.869507548648373, REPRODUCIBLE);
+    assert_at(
+        c1,
+        &["linear_buildup", "r_squared"],
+        0.8576581058391891,
+        REPRODUCIBLE,
+    );
+    assert_at(c1, &["working_time_min"], 112.7337524513714, REPRODUCIBLE);
+    let c2 = &v["cases"]["Case-2"];
+    assert_at(c2, &["eq8", "f0_mm"], 240.262549921547, REPRODUCIBLE);
+    assert_at(c2, &["eq8", "alpha"], 0.00039382547885470816, REPRODUCIBLE);
+    assert_at(c2, &["eq8", "r_squared"], 0.9988210391225754, REPRODUCIBLE);
+    assert_at(
+        c2,
+        &["eq9", "delta_tau_y_pa"],
+        168.1123274319973,
+        REPRODUCIBLE,
+    );
+    assert_at(c2, &["eq9", "beta"], 5.326563438087281, REPRODUCIBLE);
+    assert_at(c2, &["working_time_min"], 49.133647300768644, REPRODUCIBLE);
+    // The paper's own fits forced through its end points (paper-data.toml), against the
+    // values the paper prints (to its 2-3 digits: 1 %).
+    let p1 = &c1["paper_consistency"];
+    assert_at(p1, &["eq8", "implied_f_inf_mm"], -430.0, 0.01);
+    assert_at(&p1["eq9"]["checks"][0], &["predicted_pa"], 14.6, 0.01);
+    let p2 = &c2["paper_consistency"];
+    assert_at(p2, &["eq8", "implied_f_inf_mm"], 63.0, 0.01);
+    assert_at(&p2["eq9"]["checks"][0], &["predicted_pa"], 85.0, 0.01);
+    // Case-2 is workable for 50 min by the paper's rule on the measured points (exact up
+    // to the bisection's 1e-9 relative), Case-1 never drops below 180 mm in its data.
+    let measured = &c2["working_time"]["measured_piecewise_linear"];
+    assert_at(measured, &["age_min"], 50.0, 1e-9);
+    let r = &c1["working_time"]["measured_piecewise_linear"];
+    assert!(r["age_min"].is_null());
+    assert!(r["reason"].as_str().unwrap().contains("180"));
+}
+
+#[test]
+fn fit_one_case_json_and_threshold() {
+    let out = run_ok(&["fit", "--case", "case-2", "--json", "--threshold-mm", "200"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["cases"].as_object().unwrap().len(), 1);
+    // slurry-mps fit --case case-2 --json --threshold-mm 200 (between 0 and 50 min: a
+    // higher threshold is reached earlier than the 180 mm one)
+    assert_at(
+        &v,
+        &["cases", "Case-2", "working_time_min"],
+        37.56363935722038,
+        REPRODUCIBLE,
+    );
+}
+
+#[test]
+fn bleed_1d_writes_summary_kinetics_and_profile() {
+    let d = tmp("b1d-run");
+    // slurry-mps bleed-1d --case Case-1 --cells 400 --quiet --out DIR
+    let v = run_summary(&["bleed-1d", "--case", "Case-1", "--cells", "400"], &d);
+    assert_eq!(v["model"], "1d");
+    for k in [
+        "wall_time_s",
+        "settling_diameter_um",
+        "paper_table7_percent",
+    ] {
+        assert!(v[k].is_number(), "{k}: {}", v[k]);
+    }
+    assert!(v["settling_diameter_provenance"]
+        .as_str()
+        .unwrap()
+        .contains("calibrated"));
+    assert_eq!(v["measured"]["bleeding_rate_percent"], 2.5);
+    let br = num(&v, &["bleeding_rate_percent"]);
+    assert_at(
+        &v,
+        &["bleeding_rate_percent"],
+        2.4915732337724426,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v,
+        &["cement_bottom_vs_top_percent"],
+        8.158784263600015,
+        REPRODUCIBLE,
+    );
+    for h in ["1", "3", "6", "12", "24"] {
+        assert!(num(&v, &["bleeding_percent_at_h", h]) <= br, "{h}");
+    }
+    assert_eq!(num(&v, &["bleeding_percent_at_h", "24"]), br);
+    // Calibrated on Case-1 time-dependent at 1000 cells against the measured 2.5 %.
+    assert!((br - 2.5).abs() < 0.15, "{br}");
+    let k = std::fs::read_to_string(d.join("bleeding_kinetics.csv")).unwrap();
+    assert!(k.starts_with("time_h,bleeding_percent\n"), "{k}");
+    assert_eq!(k.lines().count(), 1 + 1 + 144); // header, t = 0, every 10 min
+    let p = std::fs::read_to_string(d.join("profile.csv")).unwrap();
+    assert!(p.starts_with("height_mm,cement,bentonite,water\n"));
+    assert_eq!(p.lines().count(), 401);
+}
+
+#[test]
+fn bleed_1d_viscosity_and_diameter_options() {
+    let d = tmp("b1d-const");
+    let args = ["bleed-1d", "--case", "case-2", "--cells", "200"];
+    // slurry-mps bleed-1d --case case-2 --cells 200 --quiet --out DIR
+    let v = run_summary(&args, &d);
+    assert_at(
+        &v,
+        &["bleeding_rate_percent"],
+        0.6195806832097334,
+        REPRODUCIBLE,
+    );
+    // ... --viscosity constant
+    let v = run_summary(&[&args[..], &["--viscosity", "constant"]].concat(), &d);
+    assert_eq!(v["case"], "Case-2");
+    assert_eq!(v["viscosity"], "constant");
+    assert_eq!(v["paper_table7_percent"], 4.46);
+    assert_at(
+        &v,
+        &["bleeding_rate_percent"],
+        85.99766613040497,
+        REPRODUCIBLE,
+    );
+    // ... --settling-diameter-um 300
+    let v = run_summary(
+        &[&args[..], &["--settling-diameter-um", "300"]].concat(),
+        &d,
+    );
+    assert_eq!(v["settling_diameter_um"], 300.0);
+    assert!(v["settling_diameter_provenance"]
+        .as_str()
+        .unwrap()
+        .starts_with("user"));
+    assert_at(
+        &v,
+        &["bleeding_rate_percent"],
+        0.2525932135973713,
+        REPRODUCIBLE,
+    );
+}
+
+#[test]
+fn bleed_1d_compare_runs_the_four_table7_cases() {
+    let d = tmp("b1d-cmp");
+    // slurry-mps bleed-1d --compare --cells 200 --out DIR
+    let out = run_ok(&["bleed-1d", "--compare", "--cells", "200", "--out", s(&d)]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("Case-2") && text.contains("constant"),
+        "{text}"
+    );
+    let v = summary(&d);
+    let runs = v["runs"].as_array().unwrap();
+    let recorded = [
+        ("Case-1", "time-dependent", 2.4839718919864584),
+        ("Case-1", "constant", 85.99999999926746),
+        ("Case-2", "time-dependent", 0.6195806832097334),
+        ("Case-2", "constant", 85.99766613040497),
+    ];
+    assert_eq!(runs.len(), recorded.len());
+    for (r, (case, visc, br)) in runs.iter().zip(recorded) {
+        assert_eq!(
+            (r["case"].as_str(), r["viscosity"].as_str()),
+            (Some(case), Some(visc))
+        );
+        assert_at(r, &["bleeding_rate_percent"], br, REPRODUCIBLE);
+    }
+    let sens = &v["sensitivity_case1_time_dependent"];
+    assert_at(
+        sens,
+        &["diameter_x0.7", "bleeding_rate_percent"],
+        1.2041263430114661,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        sens,
+        &["diameter_x1.3", "bleeding_rate_percent"],
+        4.187515830829949,
+        REPRODUCIBLE,
+    );
+}
+
+#[test]
+fn bleed_1d_calibrate_reproduces_the_constant() {
+    let d = tmp("b1d-cal");
+    // slurry-mps bleed-1d --calibrate --quiet --out DIR
+    let v = run_summary(&["bleed-1d", "--calibrate"], &d);
+    let c = &v["calibration"];
+    assert_at(
+        c,
+        &["settling_diameter_um"],
+        469.4232016513378,
+        REPRODUCIBLE,
+    );
+    // The built-in constant is the calibration rounded to 0.1 µm, the target is met to
+    // the bisection's tolerance.
+    assert_at(
+        c,
+        &["built_in_constant_um"],
+        num(c, &["settling_diameter_um"]),
+        1e-4,
+    );
+    assert_at(&v, &["bleeding_rate_percent"], 2.5, 1e-4);
+}
+
+#[test]
+fn montecarlo_keys_values_and_identical_on_1_and_2_threads() {
+    let (d1, d2) = (tmp("mc1"), tmp("mc2"));
+    let base = [
+        "montecarlo",
+        "--samples",
+        "300",
+        "--seed",
+        "5",
+        "--cells",
+        "60",
+    ];
+    let v1 = run_summary(&[&base[..], &["--threads", "1"]].concat(), &d1);
+    let v2 = run_summary(&[&base[..], &["--threads", "2"]].concat(), &d2);
+    for k in [
+        "p_case2_better_bleeding_stderr",
+        "p_case2_better_working_time_stderr",
+        "wall_time_s",
+    ] {
+        assert!(v1.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(v1["samples"], 300);
+    // slurry-mps montecarlo --samples 300 --seed 5 --cells 60 --threads 1 --quiet --out DIR
+    let p = num(&v1, &["p_case2_better_bleeding"]);
+    assert_eq!(p, 289.0 / 300.0);
+    assert_eq!(num(&v1, &["p_case2_better_working_time"]), 0.0);
+    let se = num(&v1, &["p_case2_better_bleeding_stderr"]);
+    assert!((se - (p * (1.0 - p) / 300.0).sqrt()).abs() < 1e-12);
+    let b = &v1["cases"][0]["bleeding_percent"];
+    assert_at(b, &["p5"], 0.5181472567839185, REPRODUCIBLE);
+    assert_at(b, &["p50"], 2.0673986662751718, REPRODUCIBLE);
+    assert_at(b, &["p95"], 8.978740219291364, REPRODUCIBLE);
+    assert_at(b, &["mean"], 3.0679570642937937, REPRODUCIBLE);
+    assert_at(
+        &v1["cases"][1]["bleeding_percent"],
+        &["p50"],
+        0.5169578052707722,
+        REPRODUCIBLE,
+    );
+    // Bit-identical on two threads.
+    assert_eq!(v1["p_case2_better_bleeding"], v2["p_case2_better_bleeding"]);
+    assert_eq!(v1["cases"], v2["cases"]);
+    assert_eq!((&v1["threads"], &v2["threads"]), (&1.into(), &2.into()));
+    let c1 = std::fs::read_to_string(d1.join("samples.csv")).unwrap();
+    let c2 = std::fs::read_to_string(d2.join("samples.csv")).unwrap();
+    assert_eq!(c1, c2);
+    assert_eq!(c1.lines().count(), 301);
+    for f in ["hist_bleeding_case-1.png", "hist_bleeding_case-2.svg"] {
+        assert!(d1.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn sensitivity_analytic_rows_values_and_tornado() {
+    let d = tmp("sens");
+    // slurry-mps sensitivity --flow-model analytic --cells 100 --quiet --out DIR
+    let v = run_summary(
+        &["sensitivity", "--flow-model", "analytic", "--cells", "100"],
+        &d,
+    );
+    let rows = v["rows"].as_array().unwrap();
+    for r in rows {
+        for k in ["parameter", "change_percent", "output", "response_percent"] {
+            assert!(r.get(k).is_some(), "row without {k}: {r}");
+        }
+    }
+    let find = |case: &str, p: &str, c: f64, o: &str| {
+        let row = rows
+            .iter()
+            .find(|r| {
+                r["case"] == case
+                    && r["parameter"] == p
+                    && r["change_percent"].as_f64() == Some(c)
+                    && r["output"] == o
+            })
+            .unwrap_or_else(|| panic!("{case} {p} {c} {o}"));
+        num(row, &["response_percent"])
+    };
+    let recorded = [
+        ("Case-1", "yield_stress", -20.0, "spread", 4.563955259127317),
+        (
+            "Case-1",
+            "yield_stress",
+            20.0,
+            "spread",
+            -3.5807495997372762,
+        ),
+        (
+            "Case-1",
+            "yield_stress",
+            20.0,
+            "bleeding",
+            -17.63434016020865,
+        ),
+        (
+            "Case-1",
+            "settling_diameter",
+            30.0,
+            "bleeding",
+            70.44205005215842,
+        ),
+        (
+            "Case-2",
+            "yield_stress",
+            -20.0,
+            "bleeding",
+            36.182432242580845,
+        ),
+        (
+            "Case-2",
+            "yield_stress",
+            20.0,
+            "bleeding",
+            -23.5445005361299,
+        ),
+        (
+            "Case-2",
+            "settling_diameter",
+            30.0,
+            "bleeding",
+            68.27144203564137,
+        ),
+    ];
+    for (case, p, c, o, want) in recorded {
+        common::assert_recorded(
+            &format!("{case} {p} {c} {o}"),
+            find(case, p, c, o),
+            want,
+            REPRODUCIBLE,
+        );
+    }
+    assert!(d.join("tornado.png").exists() && d.join("tornado.svg").exists());
+    assert!(d.join("sensitivity.csv").exists());
+    let cmp = v["comparison"].as_array().unwrap();
+    assert!(cmp
+        .iter()
+        .any(|c| c["parameter"] == "yield_stress" && c["paper_range_percent"] == "±15–18"));
+}
+
+#[test]
+fn temperature_table_values() {
+    let d = tmp("temp");
+    // slurry-mps temperature --from 10 --to 30 --step 10 --cells 100 --quiet --out DIR
+    let v = run_summary(
+        &[
+            "temperature",
+            "--from",
+            "10",
+            "--to",
+            "30",
+            "--step",
+            "10",
+            "--cells",
+            "100",
+        ],
+        &d,
+    );
+    let rows = v["rows"].as_array().unwrap();
+    // (case, °C, working time min, bleeding %)
+    let recorded = [
+        ("Case-1", 10.0, 164.97802287340164, 4.9804596878171425),
+        ("Case-2", 10.0, 71.9526869058609, 1.2544069488662073),
+        ("Case-1", 20.0, 82.05337442457676, 2.453541624135663),
+        ("Case-2", 20.0, 35.78634716570377, 0.6245888597079252),
+        ("Case-1", 30.0, 52.14164100587368, 1.5851024383456562),
+        ("Case-2", 30.0, 22.740793973207474, 0.3933150203508373),
+    ];
+    assert_eq!(rows.len(), recorded.len());
+    for (r, (case, t, wt, b)) in rows.iter().zip(recorded) {
+        assert_eq!(
+            (r["case"].as_str(), num(r, &["temperature_c"])),
+            (Some(case), t)
+        );
+        assert_at(r, &["working_time_min"], wt, REPRODUCIBLE);
+        assert_at(r, &["bleeding_rate_percent"], b, REPRODUCIBLE);
+        if t == 20.0 {
+            assert_eq!(r["working_time_change_percent"].as_f64(), Some(0.0));
+        }
+    }
+    assert!(d.join("working_time_vs_temperature.png").exists());
+    assert!(d.join("bleeding_vs_temperature.svg").exists());
+}
+
+#[test]
+fn assess_example_at_20_and_30_degrees() {
+    let (d20, d30) = (tmp("as20"), tmp("as30"));
+    let f = example("mix-assess.toml");
+    let base = ["assess", f.as_str(), "--samples", "200", "--cells", "100"];
+    // slurry-mps assess examples/mix-assess.toml --samples 200 --cells 100 --quiet --out DIR
+    let v20 = run_summary(&base, &d20);
+    // ... --temperature 30
+    let v30 = run_summary(&[&base[..], &["--temperature", "30"]].concat(), &d30);
+    // 240/180/160 mm at 0/50/60 min: the spread reaches 180 mm at 50 min at 20 °C (to the
+    // bisection's tolerance), and 1.574 times sooner at 30 °C.
+    assert_at(&v20, &["working_time_min"], 50.00000037252903, REPRODUCIBLE);
+    assert_at(&v20, &["working_time_min"], 50.0, 1e-6);
+    assert_at(&v30, &["rate_factor"], 1.5736630508287919, REPRODUCIBLE);
+    assert_at(&v30, &["working_time_min"], 31.77300274372101, REPRODUCIBLE);
+    let w_scaled = num(&v20, &["working_time_min"]) / num(&v30, &["rate_factor"]);
+    assert_at(&v30, &["working_time_min"], w_scaled, 1e-6);
+    assert_at(
+        &v20,
+        &["bleeding_rate_percent"],
+        0.4595524330266165,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v30,
+        &["bleeding_rate_percent"],
+        0.29389896336005916,
+        REPRODUCIBLE,
+    );
+    assert_eq!(v20["pass"], true);
+    assert_eq!(v20["uncertainty"]["p_pass"]["count"], 198);
+    assert!(d20.join("report.md").exists() && d20.join("report.html").exists());
+    // With the measured bleeding, the mix is calibrated to it at 20 °C (250 cells: at
+    // 100 the clear-water level moves in jumps and the bisection ends at 2.48 %).
+    let db = tmp("asb");
+    let fb = example("mix-assess-bleeding.toml");
+    // slurry-mps assess examples/mix-assess-bleeding.toml --samples 0 --cells 250 --quiet --out DIR
+    let vb = run_summary(&["assess", &fb, "--samples", "0", "--cells", "250"], &db);
+    assert_at(
+        &vb,
+        &["bleeding_rate_percent"],
+        2.500044101420337,
+        REPRODUCIBLE,
+    );
+    assert_at(&vb, &["bleeding_rate_percent"], 2.5, 0.004);
+    assert_at(
+        &vb,
+        &["settling_diameter_um"],
+        826.7931401163161,
+        REPRODUCIBLE,
+    );
+}
+
+#[test]
+fn bleed_1d_temperature_option() {
+    let (d20, d30) = (tmp("b20"), tmp("b30"));
+    // slurry-mps bleed-1d --cells 100 --quiet --out DIR
+    let v20 = run_summary(&["bleed-1d", "--cells", "100"], &d20);
+    // slurry-mps bleed-1d --cells 100 --temperature 30 --quiet --out DIR
+    let v30 = run_summary(&["bleed-1d", "--cells", "100", "--temperature", "30"], &d30);
+    assert_at(
+        &v20,
+        &["bleeding_rate_percent"],
+        2.453541624135663,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v30,
+        &["bleeding_rate_percent"],
+        1.5851024383456562,
+        REPRODUCIBLE,
+    );
+    assert_eq!(v30["temperature_c"], 30.0);
+}

@@ -1,0 +1,380 @@
+//! The particle simulations end to end (validation cases, bench, checkpoint/resume, the
+//! flow test, the MPS bleeding test, a small inversion): files written, summary keys and
+//! recorded values.
+//!
+//! Recorded values come from the command quoted above each one (the code of 2026-12-17,
+//! issue 15). The solver is deterministic and bit-identical across thread counts, so they
+//! are compared with `REPRODUCIBLE` (1e-9 relative): a change of the arithmetic shows.
+//! Comparisons with a reference (Martin & Moyce) state their own tolerance.
+
+mod common;
+
+use common::{assert_at, num, read_json, run_ok, run_summary, s, summary, tmp, REPRODUCIBLE};
+use std::path::Path;
+
+#[test]
+fn dambreak_writes_summary_front_csv_and_frames() {
+    let d = tmp("dam");
+    // slurry-mps validate dambreak --spacing 0.01 --frames-every 0.05 --out DIR
+    let out = run_ok(&[
+        "validate",
+        "dambreak",
+        "--spacing",
+        "0.01",
+        "--quiet",
+        "--frames-every",
+        "0.05",
+        "--out",
+        s(&d),
+    ]);
+    let v = summary(&d);
+    assert_eq!(
+        (v["particles"].as_u64(), v["steps"].as_u64()),
+        (Some(712), Some(214))
+    );
+    assert!(v["wall_time_s"].is_number());
+    assert_at(
+        &v,
+        &["max_front_error_percent"],
+        19.964157349502198,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v,
+        &["max_front_error_shifted_percent"],
+        3.628775658679532,
+        REPRODUCIBLE,
+    );
+    assert_at(&v, &["front_speed"], 1.2112577237977753, REPRODUCIBLE);
+    assert_at(
+        &v,
+        &["front_speed_reference"],
+        1.1270031454551577,
+        REPRODUCIBLE,
+    );
+    assert_eq!(v["time_shift_T"], 0.25);
+    assert_at(&v, &["final_front_m"], 0.46895167852292136, REPRODUCIBLE);
+    let csv = std::fs::read_to_string(d.join("front.csv")).unwrap();
+    assert_eq!(csv.lines().next().unwrap(), "t_s,front_m,T,Z");
+    assert_eq!(csv.lines().count(), 1 + 1 + 214); // header, t = 0, every step
+    let pvd = std::fs::read_to_string(d.join("frames/particles.pvd")).unwrap();
+    assert!(pvd.contains("frame_00000.vtu"));
+    assert!(d.join("monitor.csv").exists());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("Martin & Moyce"), "{stdout}");
+    assert!(stdout.contains("time shift dT = 0.25"), "{stdout}");
+}
+
+#[test]
+fn hydrostatic_and_poiseuille_values() {
+    let d = tmp("hydro");
+    // slurry-mps validate hydrostatic --dim 2 --spacing 0.02 --quiet --out DIR
+    let v = run_summary(
+        &["validate", "hydrostatic", "--dim", "2", "--spacing", "0.02"],
+        &d,
+    );
+    assert_eq!(v["steps"], 886);
+    assert_at(
+        &v,
+        &["pressure_error_percent"],
+        1.468851692122166,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v,
+        &["wall_pressure_error_percent"],
+        0.5715522429560891,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v,
+        &["kinetic_energy_final_j"],
+        0.07677417872481694,
+        REPRODUCIBLE,
+    );
+    let d = tmp("pois");
+    // slurry-mps validate poiseuille --viscosity-ratio 100 --spacing 0.001 --quiet --out DIR
+    let v = run_summary(
+        &[
+            "validate",
+            "poiseuille",
+            "--viscosity-ratio",
+            "100",
+            "--spacing",
+            "0.001",
+        ],
+        &d,
+    );
+    assert_eq!(v["steps"], 127);
+    assert_at(&v, &["l2_error_percent"], 3.9397627619775117, REPRODUCIBLE);
+    assert_at(
+        &v,
+        &["l2_error_vs_ideal_bingham_percent"],
+        3.910198595188468,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v,
+        &["cross_flow_ratio"],
+        0.004115598255615618,
+        REPRODUCIBLE,
+    );
+}
+
+#[test]
+fn bench_json_has_the_contract_keys() {
+    let out = run_ok(&[
+        "bench",
+        "--json",
+        "--case",
+        "dambreak2d-peer",
+        "--steps",
+        "2",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let c = &v["dambreak2d-peer"];
+    assert_eq!(c["particles"].as_u64(), Some(23_865));
+    for k in [
+        "steps",
+        "wall_time_s",
+        "particle_steps_per_s",
+        "ppe_iterations_mean",
+        "viscous_iterations_mean",
+    ] {
+        assert!(c.get(k).is_some(), "missing {k}");
+    }
+}
+
+#[test]
+fn killed_run_resumes_to_the_same_front() {
+    let dam = ["validate", "dambreak", "--spacing", "0.01"];
+    let full = tmp("full");
+    run_summary(&dam, &full);
+    let part = tmp("part");
+    let every = ["--checkpoint-every", "25"];
+    run_summary(&[&dam[..], &every, &["--max-steps", "60"]].concat(), &part);
+    run_ok(&[&dam[..], &every, &["--quiet", "--resume", s(&part)]].concat());
+    let a = std::fs::read_to_string(full.join("front.csv")).unwrap();
+    let b = std::fs::read_to_string(part.join("front.csv")).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(summary(&full)["steps"], summary(&part)["steps"]);
+}
+
+#[test]
+fn flow_case_writes_summary_series_and_frames() {
+    let d = tmp("flow");
+    // slurry-mps flow --case Case-1 --age 0 --particle-size 7 --max-time 0.3
+    //   --frames-every 0.1 --quiet --out DIR
+    let v = run_summary(
+        &[
+            "flow",
+            "--case",
+            "Case-1",
+            "--age",
+            "0",
+            "--particle-size",
+            "7",
+            "--max-time",
+            "0.3",
+            "--frames-every",
+            "0.1",
+        ],
+        &d,
+    );
+    for k in ["stop_time_s", "wall_time_s"] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(v["yield_stress_pa"], 1.8);
+    assert_eq!(v["measured_spread_mm"], 245.0);
+    assert_eq!(
+        (v["particles"].as_u64(), v["steps"].as_u64()),
+        (Some(7510), Some(225))
+    );
+    // Stopped by --max-time 0.3 s while still spreading.
+    assert!(v["stop_time_s"].is_null());
+    assert_eq!(v["stopped"], false);
+    assert_at(&v, &["spread_mm"], 348.7791721093102, REPRODUCIBLE);
+    assert_at(&v, &["spread_x_mm"], 347.5903231256518, REPRODUCIBLE);
+    assert_at(&v, &["spread_y_mm"], 349.9680210929685, REPRODUCIBLE);
+    assert_at(
+        &v,
+        &["spread_equivalent_mm"],
+        268.08921242976277,
+        REPRODUCIBLE,
+    );
+    assert_at(&v, &["center_height_mm"], 4.898600684201395, REPRODUCIBLE);
+    assert_at(
+        &v,
+        &["max_front_shear_rate_per_s"],
+        186.39962073686772,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v,
+        &["analytic_stop_spread_mm"],
+        366.276342617031,
+        REPRODUCIBLE,
+    );
+    let csv = std::fs::read_to_string(d.join("flow_series.csv")).unwrap();
+    assert!(csv.starts_with("time_s,spread_x_mm,spread_y_mm,spread_mm"));
+    assert!(csv.lines().count() > 10);
+    assert!(d.join("frames/particles.pvd").exists());
+    // Frames carry the flowing/immobile flag (the paper's Figure 10 colouring).
+    let frame = std::fs::read(d.join("frames/frame_00001.vtu")).unwrap();
+    let head = String::from_utf8_lossy(&frame[..4000.min(frame.len())]);
+    assert!(head.contains("Name=\"flowing\""), "no flowing field");
+    assert!(d.join("monitor.csv").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bleed_coarse_run_writes_the_contract() {
+    let d = tmp("bleed-run");
+    // slurry-mps bleed --case Case-1 --viscosity time-dependent --particle-size 5
+    //   --time-scale 400000 --quiet --out DIR
+    let v = run_summary(
+        &[
+            "bleed",
+            "--case",
+            "Case-1",
+            "--viscosity",
+            "time-dependent",
+            "--particle-size",
+            "5",
+            "--time-scale",
+            "400000",
+        ],
+        &d,
+    );
+    assert_eq!(v["model"], "mps");
+    assert_eq!(
+        (v["particles"].as_u64(), v["steps"].as_u64()),
+        (Some(952), Some(192))
+    );
+    // At this time scale the mix arrests (45 min) before a bleeding layer forms.
+    assert_eq!(num(&v, &["bleeding_rate_percent"]), 0.0);
+    for h in ["1", "3", "6", "12", "24"] {
+        assert_eq!(num(&v, &["bleeding_percent_at_h", h]), 0.0, "{h}");
+    }
+    assert_at(&v, &["arrest_age_min"], 45.152364098573095, REPRODUCIBLE);
+    assert_at(
+        &v,
+        &["max_mixture_displacement_mm"],
+        1.2113893245859764,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v,
+        &["max_mixture_speed_m_s"],
+        0.13458573564341836,
+        REPRODUCIBLE,
+    );
+    assert!(v["cement_bottom_vs_top_percent"].is_number());
+    assert_eq!(v["phase_counts_initial"], v["phase_counts_final"]);
+    let kin = std::fs::read_to_string(d.join("bleeding_kinetics.csv")).unwrap();
+    assert!(kin.starts_with("time_h,bleeding_percent,deficit_percent"));
+    let prof = std::fs::read_to_string(d.join("profile.csv")).unwrap();
+    assert!(prof.starts_with("height_mm,water_fraction,water,cement,bentonite"));
+}
+
+#[test]
+fn bleed_at_10_degrees_is_reported() {
+    let d = tmp("bleed-10");
+    // slurry-mps bleed --temperature 10 --particle-size 5 --quiet --out DIR
+    let v = run_summary(
+        &["bleed", "--temperature", "10", "--particle-size", "5"],
+        &d,
+    );
+    assert_eq!(v["temperature_c"], 10.0);
+    assert_eq!(
+        (v["particles"].as_u64(), v["steps"].as_u64()),
+        (Some(952), Some(383))
+    );
+    assert_at(&v, &["bleeding_rate_percent"], 2.5, REPRODUCIBLE);
+    assert_at(&v, &["arrest_age_min"], 94.06742520536054, REPRODUCIBLE);
+    assert_at(
+        &v,
+        &["cement_bottom_vs_top_percent"],
+        10.000000000000009,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v,
+        &["max_mixture_displacement_mm"],
+        1.3195505106885765,
+        REPRODUCIBLE,
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// One point, spread only, coarse particles and a 3 % tolerance: a few forward runs. The
+/// second call is served entirely from the cache. The whole `reproduce` is too slow for
+/// any suite (minutes); docs/inverse-and-reproduce.md records its measured wall time.
+#[test]
+#[ignore = "slow validation: a small inversion, several 3-D forward runs (about 20 s)"]
+fn small_inversion_matches_the_spread_and_caches_its_runs() {
+    let d = tmp("inverse-run");
+    let f = common::write_file(&d, "one.csv", "case,age_min,spread_mm\nCase-1,0,230\n");
+    let cache = d.join("cache");
+    let invert = |out: &Path| {
+        run_ok(&[
+            "invert",
+            "--quiet",
+            "--particle-size",
+            "7.5",
+            "--spread-tol-percent",
+            "3",
+            "--data",
+            &f,
+            "--cache",
+            s(&cache),
+            "--out",
+            s(out),
+        ]);
+        read_json(&out.join("summary.json"))
+    };
+    // slurry-mps invert --particle-size 7.5 --spread-tol-percent 3 --data one.csv
+    //   --cache DIR/cache --out DIR/a --quiet   (one.csv: Case-1, 0 min, 230 mm)
+    let s1 = invert(&d.join("a"));
+    let inv = &s1["inverse"][0];
+    assert_eq!(inv["case"], "Case-1");
+    assert_eq!(inv["spread_measured_mm"], 230.0);
+    assert_at(
+        inv,
+        &["spread_simulated_mm"],
+        226.9282601274253,
+        REPRODUCIBLE,
+    );
+    assert_at(inv, &["spread_simulated_mm"], 230.0, 0.03);
+    assert_at(inv, &["yield_stress_pa"], 32.63, REPRODUCIBLE);
+    assert_eq!(inv["plastic_viscosity_pa_s"].as_f64(), Some(0.3));
+    assert_eq!(inv["viscosity_status"], "no target");
+    // The forward run at the result stops (3-D, 7.5 mm: before the end time).
+    assert_at(
+        inv,
+        &["stop_time_simulated_s"],
+        0.22534801492080267,
+        REPRODUCIBLE,
+    );
+    assert_eq!(inv["paper_table8_yield_stress_pa"].as_f64(), Some(1.8));
+    let sims = s1["simulations"].as_u64().unwrap();
+    assert_eq!(sims, 3);
+    for name in [
+        "forward_runs.csv",
+        "table8.csv",
+        "figures/fig13_yield_stress_vs_age.png",
+        "figures/fig13_yield_stress_vs_age.svg",
+        "figures/fig14_plastic_viscosity_vs_age.png",
+        "figures/fig14_plastic_viscosity_vs_age.svg",
+    ] {
+        assert!(d.join("a").join(name).is_file(), "{name}");
+    }
+    let runs = std::fs::read_to_string(d.join("a/forward_runs.csv")).unwrap();
+    assert_eq!(runs.lines().count() as u64, 1 + sims);
+    // Again: instant, from the cache, same numbers.
+    let s2 = invert(&d.join("b"));
+    assert_eq!(s2["simulations"].as_u64(), Some(0));
+    assert_eq!(s2["cache_hits"].as_u64(), Some(sims));
+    assert_eq!(s2["inverse"][0]["yield_stress_pa"], inv["yield_stress_pa"]);
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -42,6 +42,7 @@ fn hydro_with<const D: usize>(
 }
 
 #[test]
+#[ignore = "slow validation: 2-D hydrostatic column for 2 s (15 s in nextest on 2 shared cores)"]
 fn hydrostatic_2d_pressure_within_3_percent() {
     // 0.2 m × 0.4 m column, l0 = 10 mm (20 × 40 particles), 2 s.
     let r = hydro::<2>(0.01, 2.0);
@@ -62,6 +63,7 @@ fn hydrostatic_2d_pressure_within_3_percent() {
 }
 
 #[test]
+#[ignore = "slow validation: two 2-D columns at 200 Pa s (55 s in nextest on 2 shared cores)"]
 fn very_viscous_column_at_rest_is_hydrostatic() {
     // μ = 200 Pa·s (a bi-viscosity plug): μΔt/(ρ l0²) ≈ 10 at l0 = 10 mm. The incremental
     // projection (default) keeps the pressure hydrostatic (measured 0.15 %); the classic
@@ -123,6 +125,7 @@ fn bingham_film_five_particles_thick_matches_exact_profile() {
 }
 
 #[test]
+#[ignore = "slow validation: 3-D hydrostatic column (99 s in nextest on 2 shared cores)"]
 fn hydrostatic_3d_pressure_within_3_percent() {
     // 0.2 × 0.2 × 0.4 m, l0 = 20 mm (10 × 10 × 20 particles), 1 s.
     let r = hydro::<3>(0.02, 1.0);
@@ -138,6 +141,7 @@ fn hydrostatic_3d_pressure_within_3_percent() {
 }
 
 #[test]
+#[ignore = "slow validation: four channels at w/l0 = 40 (280 s in nextest on 2 shared cores)"]
 fn bingham_poiseuille_matches_bi_viscosity_profile_at_every_ratio() {
     // w/l0 = 40; the time step must be the Courant one whatever μ_y/η.
     let params = SolverParams {
@@ -213,25 +217,66 @@ fn dam(
     (sim, probe, cfg)
 }
 
+/// Relative tolerance for a value recorded from this code: the solver is deterministic and
+/// bit-identical across thread counts, so only a change of the arithmetic moves it.
+const REPRODUCIBLE: f64 = 1e-9;
+
+#[track_caller]
+fn assert_recorded(what: &str, got: f64, want: f64, rel: f64) {
+    let err = (got - want).abs() / want.abs();
+    assert!(
+        err <= rel,
+        "{what} = {got:.12e}, recorded {want:.12e} (relative difference {err:.2e})"
+    );
+}
+
 #[test]
-fn dambreak_front_is_ahead_of_martin_moyce_and_bounded() {
-    // l0 = a/20. The measured error table (a/20 … a/80) is in docs/validation.md; the
-    // 10 % target of the issue is not met (the front leads the data early, see there).
+fn dambreak_front_matches_martin_moyce_with_the_literature_shift() {
+    // l0 = a/20, T ≤ 3 (docs/validation.md §3 has a/20 … a/80; the values below are those
+    // of `slurry-mps validate dambreak --spacing 0.005`).
     let (mut sim, mut probe, cfg) = dam(0.005, 3.0);
     quiet(&mut sim, &mut probe);
-    let c = dambreak::compare(&probe.series, cfg.column_width, 9.81, 3.0);
+    let (a, g) = (cfg.column_width, 9.81);
+    let c = dambreak::compare(&probe.series, a, g, 3.0);
     eprintln!("{:?}", c.points);
     assert_eq!(c.points.len(), 4);
-    assert!(
-        c.max_front_error_percent < 25.0,
-        "{}",
-        c.max_front_error_percent
+    // Unshifted, the front leads the data (Martin & Moyce's clock starts before their gate
+    // has cleared the column): 21.3 %, recorded.
+    assert_recorded(
+        "unshifted error %",
+        c.max_front_error_percent,
+        21.314905076776636,
+        REPRODUCIBLE,
     );
     // Ahead of the data at every point, and inside Ritter's inviscid bound.
     for p in &c.points {
         assert!(p.2 > p.1);
         assert!(p.2 < 1.0 + 2.0 * p.0);
     }
+    // With the fixed literature shift ΔT = 0.25 (simulation at T vs data at T + ΔT) the
+    // front is within issue 2's 10 % target: 3.92 % here, 3.97 % at a/40.
+    let s = dambreak::compare_shifted(&probe.series, a, g, 3.0, dambreak::LITERATURE_TIME_SHIFT);
+    eprintln!("shifted: {:?}", s.points);
+    assert_eq!(s.points.len(), 4);
+    assert!(
+        s.max_front_error_percent < 10.0,
+        "{}",
+        s.max_front_error_percent
+    );
+    assert_recorded(
+        "shifted error %",
+        s.max_front_error_percent,
+        3.9195572690929894,
+        REPRODUCIBLE,
+    );
+    // The shift-free front speed dZ/dT over T = 1.19–2.51 against Martin & Moyce's 1.127
+    // (same fit on their data): 1.234 here, 1.235 at a/40, i.e. 9.5 % fast, inside the
+    // same 10 % target but only just.
+    let v = dambreak::front_speed(&probe.series, a, g).unwrap();
+    let v_ref = dambreak::front_speed_reference();
+    eprintln!("front speed {v:.4}, Martin & Moyce {v_ref:.4}");
+    assert!((v / v_ref - 1.0).abs() < 0.10, "{v} vs {v_ref}");
+    assert_recorded("front speed", v, 1.2336665618807399, REPRODUCIBLE);
 }
 
 #[test]

@@ -311,7 +311,7 @@ fn bleed_at_10_degrees_is_reported() {
 /// second call is served entirely from the cache. The whole `reproduce` is too slow for
 /// any suite (minutes); docs/inverse-and-reproduce.md records its measured wall time.
 #[test]
-#[ignore = "slow validation: a small inversion, several 3-D forward runs (about 20 s)"]
+#[ignore = "slow validation: a small inversion, three 3-D forward runs (69 s in nextest on 2 shared cores)"]
 fn small_inversion_matches_the_spread_and_caches_its_runs() {
     let d = tmp("inverse-run");
     let f = common::write_file(&d, "one.csv", "case,age_min,spread_mm\nCase-1,0,230\n");

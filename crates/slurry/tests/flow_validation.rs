@@ -25,6 +25,7 @@ fn bingham(ty: f64, eta: f64) -> FlowTestConfig {
 /// sample volume (measured −6.1 % two-line, +0.4 % equivalent-area, 2026-12-14; −3.9 % before
 /// the wall law and the incremental projection).
 #[test]
+#[ignore = "slow validation: 3-D cylinder at 5 mm to the stop (43 s in nextest on 2 shared cores)"]
 fn cylinder_spread_matches_roussel_coussot() {
     let cfg = bingham(20.0, 1.0);
     let out = run::<3>(&cfg, 0.005);
@@ -49,6 +50,7 @@ fn cylinder_spread_matches_roussel_coussot() {
 /// τy = 9 ρ g A² / (32 L³) in the thin regime (h0/L ≈ 0.09; measured −3.0 % with the CLI
 /// run of docs/validation.md §7c, −6.8 % before the wall law and incremental projection).
 #[test]
+#[ignore = "slow validation: 2-D heap at 2 mm to the stop (40 s in nextest on 2 shared cores)"]
 fn plane_heap_matches_liu_mei() {
     let cfg = bingham(10.0, 1.0);
     let out = run::<2>(&cfg, 0.002);
@@ -65,6 +67,7 @@ fn plane_heap_matches_liu_mei() {
 
 /// τy = 0: the fluid keeps spreading, the stop rule must not fire.
 #[test]
+#[ignore = "slow validation: 2-D Newtonian spread for 0.8 s (24 s in nextest on 2 shared cores)"]
 fn newtonian_limit_does_not_stop() {
     let mut cfg = bingham(0.0, 0.5);
     cfg.stop.max_time_s = 0.8;
@@ -84,6 +87,7 @@ fn newtonian_limit_does_not_stop() {
 
 /// The symmetric (half) 2-D model gives the spread of the full one within 2 %.
 #[test]
+#[ignore = "slow validation: half and full 2-D models to the stop (105 s in nextest on 2 shared cores)"]
 fn symmetric_model_matches_full_model() {
     let mut cfg = bingham(20.0, 1.0);
     let half = run::<2>(&cfg, 0.002);

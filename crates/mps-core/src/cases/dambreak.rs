@@ -321,10 +321,10 @@ fn interpolate(series: &[(f64, f64)], t: f64) -> Option<f64> {
     })
 }
 
-/// Least-squares slope of the piecewise-linear curve through `points` (x, y), sampled
-/// uniformly at [`FRONT_SPEED_SAMPLES`] abscissae over `[x0, x1]` (so an unevenly sampled
-/// series, such as one sample per adaptive time step, weighs every part of the window
-/// alike). `None` if the curve does not cover the window.
+/// Least-squares slope of the piecewise-linear curve through `points` (x, y), sampled at
+/// 1001 equally spaced abscissae over `[x0, x1]` (so an unevenly sampled series, such as
+/// one sample per adaptive time step, weighs every part of the window alike). `None` if
+/// the curve does not cover the window.
 pub fn front_speed_fit(points: &[(f64, f64)], x0: f64, x1: f64) -> Option<f64> {
     let n = FRONT_SPEED_SAMPLES;
     let xs: Vec<f64> = (0..n)

@@ -274,10 +274,8 @@ pub struct SolverParams {
     pub spacing: f64,
     /// Number-density / gradient radius re as a multiple of l0 (default 2.1).
     pub re_nd_factor: f64,
-    /// Laplacian radius as a multiple of l0 (default 2.1 in 2-D and 3-D). 3.1 (common in
-    /// 2-D MPS) was measured less accurate on the Poiseuille case (4.0 % vs 3.4 % L2 error)
-    /// and 1.6× slower on the peer benchmark; in 3-D a 3.1 l0 stencil has ~120 neighbours
-    /// and breaks the 1 KiB/particle memory budget. See docs/validation.md.
+    /// Laplacian radius as a multiple of l0 (default 2.1 in 2-D and 3-D; why not 3.1:
+    /// docs/decisions.md, "Operators").
     pub re_lap_factor: Option<f64>,
     /// Gravity / body acceleration vector (m/s², default −9.81 along the last axis).
     pub gravity: Option<Vec<f64>>,
@@ -286,9 +284,8 @@ pub struct SolverParams {
     /// Upper bound on Δt (s); default `gravity_courant`·sqrt(l0/|g|) (1e-3 s without
     /// gravity). Needed because a fluid at rest has no velocity scale.
     pub max_dt: Option<f64>,
-    /// C_g in the default Δt cap C_g·sqrt(l0/|g|) (default 0.05: at 0.1 a water column
-    /// at rest loses particles through the floor at l0 = 5 and 10 mm; see
-    /// docs/validation.md).
+    /// C_g in the default Δt cap C_g·sqrt(l0/|g|) (default 0.05; why: docs/decisions.md,
+    /// "Time step").
     pub gravity_courant: f64,
     /// Fixed Δt (s), overriding the adaptive step (benchmarks); default none.
     pub fixed_dt: Option<f64>,

@@ -104,9 +104,7 @@ pub fn run<const D: usize>(
                 sim.particles.len()
             )));
         }
-        sim.particles = ck.particles;
-        sim.step = ck.step;
-        sim.time_s = ck.time_s;
+        sim.resume(ck.particles, ck.step, ck.time_s);
         probe
             .load(&ck.meta["probe"])
             .map_err(|e| SimError::Setup(format!("cannot resume probe state: {e}")))?;

@@ -21,27 +21,28 @@ use rayon::prelude::*;
 /// neighbours, inside the 1 KiB/particle budget.)
 pub const SKIN: f64 = 0.3;
 
-/// A running simulation.
+/// A running simulation: built by [`Simulation::new`] (plus [`Simulation::with_body_slip`]
+/// for per-body wall conditions), advanced by [`Simulation::step`], read through its
+/// accessors. The fields are visible to the step's stages only.
 pub struct Simulation<const D: usize> {
     /// Particle state.
-    pub particles: Particles<D>,
+    pub(crate) particles: Particles<D>,
     /// Computational domain.
-    pub domain: Domain<D>,
-    /// Solver parameters.
-    pub params: SolverParams,
+    pub(crate) domain: Domain<D>,
+    /// Solver parameters (validated by `new`).
+    pub(crate) params: SolverParams,
     /// Lattice constants n0, λ, ...
-    pub consts: LatticeConstants,
+    pub(crate) consts: LatticeConstants,
     /// Viscosity law.
-    pub rheology: Box<dyn Rheology>,
+    pub(crate) rheology: Box<dyn Rheology>,
     /// Wall motions; wall particles with body id b ≥ 1 follow `motions[b − 1]`.
-    pub motions: Vec<Box<dyn WallMotion<D>>>,
-    /// Wall condition per wall body (index = body id; 0 = static walls). Defaults to
-    /// `params.wall_slip` for every body; a case may change entries after `new`.
-    pub body_slip: Vec<WallSlip>,
+    pub(crate) motions: Vec<Box<dyn WallMotion<D>>>,
+    /// Wall condition per wall body (index = body id; 0 = static walls).
+    pub(crate) body_slip: Vec<WallSlip>,
     /// Simulation time (s).
-    pub time_s: f64,
+    pub(crate) time_s: f64,
     /// Steps taken.
-    pub step: u64,
+    pub(crate) step: u64,
     pub(crate) gravity: Vector<D>,
     pub(crate) work: StepWorkspace,
 }
@@ -130,9 +131,83 @@ impl<const D: usize> Simulation<D> {
         Ok(sim)
     }
 
+    /// Set the wall condition of each wall body (index = body id, 0 = the static walls;
+    /// one entry per body, `motions.len() + 1`). Without it every body has
+    /// `params.wall_slip`.
+    pub fn with_body_slip(mut self, body_slip: Vec<WallSlip>) -> Result<Self, SimError> {
+        if body_slip.len() != self.motions.len() + 1 {
+            return Err(SimError::Setup(format!(
+                "{} wall conditions given for {} wall bodies",
+                body_slip.len(),
+                self.motions.len() + 1
+            )));
+        }
+        self.body_slip = body_slip;
+        Ok(self)
+    }
+
     /// Body acceleration (m/s²).
     pub fn gravity(&self) -> Vector<D> {
         self.gravity
+    }
+
+    /// Particle state.
+    pub fn particles(&self) -> &Particles<D> {
+        &self.particles
+    }
+
+    /// Particle state, for models that act on the particles between steps (settling,
+    /// phase changes). Slots, kinds and wall bodies must stay consistent with the walls
+    /// the simulation was built with.
+    pub fn particles_mut(&mut self) -> &mut Particles<D> {
+        &mut self.particles
+    }
+
+    /// Computational domain.
+    pub fn domain(&self) -> &Domain<D> {
+        &self.domain
+    }
+
+    /// Solver parameters.
+    pub fn params(&self) -> &SolverParams {
+        &self.params
+    }
+
+    /// Lattice constants n0, λ, ...
+    pub fn consts(&self) -> &LatticeConstants {
+        &self.consts
+    }
+
+    /// Viscosity law.
+    pub fn rheology(&self) -> &dyn Rheology {
+        &*self.rheology
+    }
+
+    /// Wall motions; wall particles with body id b ≥ 1 follow `motions()[b − 1]`.
+    pub fn motions(&self) -> &[Box<dyn WallMotion<D>>] {
+        &self.motions
+    }
+
+    /// Wall condition per wall body (index = body id; 0 = static walls).
+    pub fn body_slip(&self) -> &[WallSlip] {
+        &self.body_slip
+    }
+
+    /// Simulation time (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Continue from a saved state (a checkpoint): particles, step count and time.
+    pub fn resume(&mut self, particles: Particles<D>, steps: u64, time_s: f64) {
+        self.particles = particles;
+        self.step = steps;
+        self.time_s = time_s;
     }
 
     fn number_density_now(&self) -> Vec<f64> {

@@ -155,7 +155,7 @@ fn bingham_poiseuille_matches_bi_viscosity_profile_at_every_ratio() {
             end_s: cfg.end_time,
         };
         quiet(&mut sim, &mut probe);
-        (poiseuille::evaluate(&sim, &cfg), sim.step)
+        (poiseuille::evaluate(&sim, &cfg), sim.steps())
     };
     let mut steps = Vec::new();
     for ratio in [1e2, 1e3, 1e4] {
@@ -246,10 +246,10 @@ fn dambreak_is_identical_on_one_and_two_threads() {
                 for _ in 0..150 {
                     sim.step().unwrap();
                 }
-                let order = sim.particles.slots_by_id();
+                let order = sim.particles().slots_by_id();
                 order
                     .iter()
-                    .map(|&s| sim.particles.pos[s])
+                    .map(|&s| sim.particles().pos[s])
                     .collect::<Vec<_>>()
             })
     };
@@ -285,17 +285,17 @@ fn restart_from_checkpoint_reaches_the_same_state() {
         ..opts
     };
     run(&mut c, &mut pc, &opts, &mut |_, _| {}).unwrap();
-    assert_eq!(a.step, c.step);
-    assert_eq!(a.time_s.to_bits(), c.time_s.to_bits());
-    let (sa, sc) = (a.particles.slots_by_id(), c.particles.slots_by_id());
+    assert_eq!(a.steps(), c.steps());
+    assert_eq!(a.time_s().to_bits(), c.time_s().to_bits());
+    let (sa, sc) = (a.particles().slots_by_id(), c.particles().slots_by_id());
     for (&i, &j) in sa.iter().zip(&sc) {
         assert_eq!(
-            a.particles.pos[i][0].to_bits(),
-            c.particles.pos[j][0].to_bits()
+            a.particles().pos[i][0].to_bits(),
+            c.particles().pos[j][0].to_bits()
         );
         assert_eq!(
-            a.particles.vel[i][1].to_bits(),
-            c.particles.vel[j][1].to_bits()
+            a.particles().vel[i][1].to_bits(),
+            c.particles().vel[j][1].to_bits()
         );
     }
     assert_eq!(pa.series.len(), pc.series.len());
@@ -310,16 +310,24 @@ fn restart_from_checkpoint_reaches_the_same_state() {
 
 #[test]
 fn escaping_particle_is_reported_with_step_time_and_id() {
-    let (mut sim, _, _) = dam(0.01, 1.0);
+    let cfg = dambreak::DamBreakConfig {
+        end_t_dimensionless: 1.0,
+        ..Default::default()
+    };
+    let params = SolverParams {
+        spacing: 0.01,
+        fixed_dt: Some(1e-4),
+        ..Default::default()
+    };
+    let mut sim = cfg.build::<2>(&params).unwrap();
     let i = sim
-        .particles
+        .particles()
         .kind
         .iter()
         .position(|&k| k == Kind::Fluid)
         .unwrap();
-    let id = sim.particles.id[i];
-    sim.particles.vel[i] = [0.0, 1e6];
-    sim.params.fixed_dt = Some(1e-4);
+    let id = sim.particles().id[i];
+    sim.particles_mut().vel[i] = [0.0, 1e6];
     match sim.step() {
         Err(SimError::Escaped { particle, step, .. }) => {
             assert_eq!(particle, id);
@@ -428,10 +436,10 @@ fn couette(slip: mps_core::params::WallSlip) -> (f64, f64) {
     )
     .unwrap();
     // Diffusion time ρ (2w)²/μ = 0.4 s; run 1.2 s.
-    while sim.time_s < 1.2 {
+    while sim.time_s() < 1.2 {
         sim.step().unwrap();
     }
-    let q = &sim.particles;
+    let q = sim.particles();
     let (mut e2, mut n2) = (0.0, 0.0);
     for i in 0..q.len() {
         if q.kind[i] == Kind::Fluid {

@@ -35,10 +35,10 @@ struct Steps(u64);
 impl<const D: usize> Probe<D> for Steps {
     fn record(&mut self, _: &Simulation<D>, _: &StepInfo) {}
     fn finished(&self, sim: &Simulation<D>) -> bool {
-        sim.step >= self.0
+        sim.steps() >= self.0
     }
     fn progress(&self, sim: &Simulation<D>) -> f64 {
-        sim.step as f64 / self.0 as f64
+        sim.steps() as f64 / self.0 as f64
     }
     fn save(&self) -> Value {
         json!(self.0)
@@ -61,7 +61,7 @@ fn measure<const D: usize>(
         pb.set_position((f * 1000.0) as u64)
     })?;
     pb.finish_and_clear();
-    let n = sim.particles.len();
+    let n = sim.particles().len();
     let t = &stats.timings;
     let total = t.total().max(1e-12);
     Ok(json!({
@@ -72,7 +72,7 @@ fn measure<const D: usize>(
         "particle_steps_per_s": n as f64 * stats.steps as f64 / stats.wall_time_s,
         "ppe_iterations_mean": stats.ppe_iterations_mean,
         "viscous_iterations_mean": stats.viscous_iterations_mean,
-        "ppe_rel_tol": sim.params.ppe.rel_tol,
+        "ppe_rel_tol": sim.params().ppe.rel_tol,
         "final_front_m": front(&sim),
         "threads": rayon::current_num_threads(),
         "time_split_percent": {

@@ -218,7 +218,7 @@ fn one<const D: usize>(
         "phase_counts_initial": o.setup.phase_counts,
         "phase_counts_final": o.final_phase_counts,
         "time_scale": cfg.time_scale,
-        "simulated_time_s": sim.time_s,
+        "simulated_time_s": sim.time_s(),
         "physical_time_h": o.physical_time_s / 3600.0,
         "swaps": o.swaps,
         "max_drift_step_fraction_of_l0": o.max_step_fraction,
@@ -232,7 +232,10 @@ fn one<const D: usize>(
         "temperature_c": cfg.temperature_c.unwrap_or(20.0),
         "parameters": serde_json::to_value(cfg)?,
     });
-    merge(&mut v, stats_json(&o.stats, sim.particles.len(), sim.step));
+    merge(
+        &mut v,
+        stats_json(&o.stats, sim.particles().len(), sim.steps()),
+    );
     let kin: Vec<Vec<f64>> = o.kinetics.iter().map(|&(t, b, d)| vec![t, b, d]).collect();
     write_csv(
         out,

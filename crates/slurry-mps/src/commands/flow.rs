@@ -226,7 +226,7 @@ fn flow<const D: usize>(a: &FlowArgs) -> Result<()> {
             "the slurry reached the edge of the plate (radius {:.0} mm) at t = {:.3} s: \
              rerun with a larger --plate-radius",
             setup.plate_radius_m * 1e3,
-            sim.time_s
+            sim.time_s()
         );
     }
     let res = probe.result().context("no samples recorded")?;
@@ -254,7 +254,7 @@ fn flow<const D: usize>(a: &FlowArgs) -> Result<()> {
         "center_height_mm": mm(res.center_height_m),
         "max_front_shear_rate_per_s": res.max_front_shear_rate_per_s,
         "flowing_fraction_end": res.flowing_fraction_end,
-        "end_time_s": sim.time_s,
+        "end_time_s": sim.time_s(),
         "fluid_particles": setup.fluid_particles,
         "wall_particles": setup.wall_particles,
         "particle_size_mm": mm(setup.spacing_m),
@@ -286,7 +286,10 @@ fn flow<const D: usize>(a: &FlowArgs) -> Result<()> {
             "hold_s": case.stop.hold_s,
         },
     });
-    merge(&mut v, stats_json(&stats, sim.particles.len(), sim.step));
+    merge(
+        &mut v,
+        stats_json(&stats, sim.particles().len(), sim.steps()),
+    );
     let out = opts.out_dir();
     write_csv(
         out,
@@ -306,8 +309,8 @@ fn flow<const D: usize>(a: &FlowArgs) -> Result<()> {
         mm(res.spread_y_m),
         mm(res.spread_eq_m),
         mm(res.center_height_m),
-        sim.particles.len(),
-        sim.step,
+        sim.particles().len(),
+        sim.steps(),
         stats.wall_time_s
     );
     if let Some(d) = rc {

@@ -871,7 +871,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
             match mps {
                 Ok((o, bsim)) => {
                     // Fig. 11: particle distribution after 24 h, by phase.
-                    let p = &bsim.particles;
+                    let p = bsim.particles();
                     let mut by_phase: [Vec<(f64, f64)>; 3] = Default::default();
                     for i in 0..p.len() {
                         if p.kind[i] == Kind::Fluid && (p.phase[i] as usize) < 3 {
@@ -1092,7 +1092,7 @@ struct SnapProbe {
 
 impl SnapProbe {
     fn take(&mut self, sim: &mps_core::Simulation<3>) {
-        let p = &sim.particles;
+        let p = sim.particles();
         let (mut flowing, mut immobile) = (Vec::new(), Vec::new());
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
@@ -1106,7 +1106,7 @@ impl SnapProbe {
                 immobile.push(pt);
             }
         }
-        self.shots.push((sim.time_s, flowing, immobile));
+        self.shots.push((sim.time_s(), flowing, immobile));
     }
 }
 
@@ -1116,7 +1116,7 @@ impl mps_core::runner::Probe<3> for SnapProbe {
     }
     fn record(&mut self, sim: &mps_core::Simulation<3>, info: &mps_core::step_info::StepInfo) {
         self.inner.record(sim, info);
-        if self.shots.len() < self.times_s.len() && sim.time_s >= self.times_s[self.shots.len()] {
+        if self.shots.len() < self.times_s.len() && sim.time_s() >= self.times_s[self.shots.len()] {
             self.take(sim);
         }
     }

@@ -123,14 +123,14 @@ fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
     });
     merge(
         &mut summary,
-        stats_json(&stats, sim.particles.len(), sim.step),
+        stats_json(&stats, sim.particles().len(), sim.steps()),
     );
     write_summary(opts.out_dir(), &summary)?;
     println!(
         "Dam break {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall",
         solver.spacing,
-        sim.particles.len(),
-        sim.step,
+        sim.particles().len(),
+        sim.steps(),
         stats.wall_time_s
     );
     println!("  Martin & Moyce (1952), a = {a} m: surge front Z = z/a at T = t sqrt(2g/a)");
@@ -188,14 +188,14 @@ fn hydro<const D: usize>(opts: &SimOpts) -> Result<()> {
     });
     merge(
         &mut summary,
-        stats_json(&stats, sim.particles.len(), sim.step),
+        stats_json(&stats, sim.particles().len(), sim.steps()),
     );
     write_summary(opts.out_dir(), &summary)?;
     println!(
         "Hydrostatic column {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall",
         solver.spacing,
-        sim.particles.len(),
-        sim.step,
+        sim.particles().len(),
+        sim.steps(),
         stats.wall_time_s
     );
     println!(
@@ -246,7 +246,7 @@ fn pois(opts: &SimOpts, ratio: Option<f64>, film: bool, half_width_mm: Option<f6
         &["y_m", "u_m_s", "exact_m_s"],
         &rows,
     )?;
-    let dt_mean = case.end_time / sim.step.max(1) as f64;
+    let dt_mean = case.end_time / sim.steps().max(1) as f64;
     let mut summary = json!({
         "case": "poiseuille",
         "spacing_m": solver.spacing,
@@ -260,12 +260,16 @@ fn pois(opts: &SimOpts, ratio: Option<f64>, film: bool, half_width_mm: Option<f6
     });
     merge(
         &mut summary,
-        stats_json(&stats, sim.particles.len(), sim.step),
+        stats_json(&stats, sim.particles().len(), sim.steps()),
     );
     write_summary(opts.out_dir(), &summary)?;
     println!(
         "Bingham Poiseuille, mu_y/eta = {}, l0 = {} m, {} steps (mean dt {:.3e} s), {:.1} s wall",
-        case.viscosity_ratio, solver.spacing, sim.step, dt_mean, stats.wall_time_s
+        case.viscosity_ratio,
+        solver.spacing,
+        sim.steps(),
+        dt_mean,
+        stats.wall_time_s
     );
     println!(
         "  L2 error vs exact bi-viscosity profile: {:.3} %",

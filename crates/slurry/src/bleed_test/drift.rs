@@ -93,8 +93,8 @@ impl<const D: usize> DriftStepper<D> {
         neighbourhood: FractionNeighbourhood,
         fraction_radius_factor: f64,
     ) -> Self {
-        let p = &sim.particles;
-        let l0 = sim.consts.l0;
+        let p = sim.particles();
+        let l0 = sim.consts().l0;
         let n = p.id.iter().map(|&i| i as usize + 1).max().unwrap_or(0);
         let mut site_by_id = vec![None; n];
         let mut dims = [0usize; D];
@@ -258,11 +258,11 @@ impl<const D: usize> DriftStepper<D> {
         if self.by_row {
             return self.apply_rows(sim, cfg, drift, params, age_s, dt_phys_s);
         }
-        let l0 = sim.consts.l0;
-        let index_of_id = self.index_of_id(&sim.particles);
+        let l0 = sim.consts().l0;
+        let index_of_id = self.index_of_id(sim.particles());
         let (ids, dims) = (&self.id_at_site, self.dims);
         let index_at = |s: &[usize; D]| Self::index_at(ids, &dims, &index_of_id, s);
-        let p = &mut sim.particles;
+        let p = sim.particles_mut();
         let rho_f = cfg.water_density_kg_m3;
         let weight = cfg.solids_buoyant_weight_n_m3();
         let mut stats = DriftStepStats::default();
@@ -409,11 +409,11 @@ impl<const D: usize> DriftStepper<D> {
         age_s: f64,
         dt_phys_s: f64,
     ) -> DriftStepStats {
-        let l0 = sim.consts.l0;
-        let index_of_id = self.index_of_id(&sim.particles);
+        let l0 = sim.consts().l0;
+        let index_of_id = self.index_of_id(sim.particles());
         let (ids, dims) = (&self.id_at_site, self.dims);
         let at = |s: &[usize; D]| Self::index_at(ids, &dims, &index_of_id, s);
-        let p = &mut sim.particles;
+        let p = sim.particles_mut();
         let nrows = self.dims[D - 1];
         let per_row: usize = self.dims[..D - 1].iter().product();
         let site_of_flat = |mut f: usize| -> [usize; D] {

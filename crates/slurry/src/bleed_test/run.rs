@@ -60,9 +60,9 @@ pub struct BleedOutcome {
 /// Particles per phase.
 pub fn phase_counts_of<const D: usize>(sim: &Simulation<D>) -> [usize; 3] {
     let mut c = [0usize; 3];
-    for i in 0..sim.particles.len() {
-        if sim.particles.kind[i] == mps_core::Kind::Fluid {
-            let ph = sim.particles.phase[i] as usize;
+    for i in 0..sim.particles().len() {
+        if sim.particles().kind[i] == mps_core::Kind::Fluid {
+            let ph = sim.particles().phase[i] as usize;
             if ph < 3 {
                 c[ph] += 1;
             }
@@ -92,20 +92,20 @@ pub fn run_bleed<const D: usize>(
     let nrows = stepper.rows();
     let z0: Vec<f64> = {
         let n = sim
-            .particles
+            .particles()
             .id
             .iter()
             .map(|&i| i as usize + 1)
             .max()
             .unwrap_or(0);
         let mut z = vec![0.0; n];
-        for i in 0..sim.particles.len() {
-            z[sim.particles.id[i] as usize] = sim.particles.pos[i][D - 1];
+        for i in 0..sim.particles().len() {
+            z[sim.particles().id[i] as usize] = sim.particles().pos[i][D - 1];
         }
         z
     };
     let meas = |sim: &Simulation<D>| {
-        let b = profile(&sim.particles, &rows_by_id, nrows, l0);
+        let b = profile(sim.particles(), &rows_by_id, nrows, l0);
         let m = measure(&b, l0, D, setup.cross_section, setup.volume, phi0);
         (b, m)
     };
@@ -124,7 +124,7 @@ pub fn run_bleed<const D: usize>(
         if let (Some(d), Some(idx)) = (&opts.out_dir, pvd.as_mut()) {
             let name = format!("frame_{frame_no:05}.vtu");
             let path = d.join("frames").join(&name);
-            write_vtu(&path, &sim.particles, sim.time_s).map_err(|e| io(&path, e))?;
+            write_vtu(&path, sim.particles(), sim.time_s()).map_err(|e| io(&path, e))?;
             // The index is in physical hours, the frame's TIME field in simulated s.
             idx.add(t_phys / 3600.0, &name).map_err(|e| io(&path, e))?;
             frame_no += 1;
@@ -158,9 +158,9 @@ pub fn run_bleed<const D: usize>(
                 break;
             }
         }
-        let t0 = sim.time_s;
+        let t0 = sim.time_s();
         let info = sim.step()?;
-        let dt_sim = sim.time_s - t0;
+        let dt_sim = sim.time_s() - t0;
         let dt_phys = (s * dt_sim).min(cfg.duration_s - t_phys);
         let age_mid = cfg.age_at_start_s + t_phys + 0.5 * dt_phys;
         let params_mid = source.params_at(age_mid);
@@ -212,9 +212,9 @@ pub fn run_bleed<const D: usize>(
         .collect();
     let (bins, result) = meas(&sim);
     let mut max_disp = 0.0f64;
-    for i in 0..sim.particles.len() {
-        if sim.particles.kind[i] == mps_core::Kind::Fluid {
-            let d = (sim.particles.pos[i][D - 1] - z0[sim.particles.id[i] as usize]).abs();
+    for i in 0..sim.particles().len() {
+        if sim.particles().kind[i] == mps_core::Kind::Fluid {
+            let d = (sim.particles().pos[i][D - 1] - z0[sim.particles().id[i] as usize]).abs();
             max_disp = max_disp.max(d);
         }
     }
@@ -301,17 +301,17 @@ mod tests {
         let (mut sim, _) = build::<2>(&cfg, &solver(l0)).unwrap();
         // Put the one cement particle in the middle of the top row but 5 rows down.
         let target = [0.0105, 0.0545];
-        let slot = (0..sim.particles.len())
-            .filter(|&i| sim.particles.kind[i] == mps_core::Kind::Fluid)
+        let slot = (0..sim.particles().len())
+            .filter(|&i| sim.particles().kind[i] == mps_core::Kind::Fluid)
             .min_by(|&a, &b| {
                 let d = |i: usize| {
-                    let x = sim.particles.pos[i];
+                    let x = sim.particles().pos[i];
                     (x[0] - target[0]).powi(2) + (x[1] - target[1]).powi(2)
                 };
                 d(a).total_cmp(&d(b))
             })
             .unwrap();
-        sim.particles.phase[slot] = CEMENT;
+        sim.particles_mut().phase[slot] = CEMENT;
         let drift = cfg.drift();
         let v_stokes = {
             let p = cfg.settling_particle(CEMENT).unwrap();
@@ -336,9 +336,9 @@ mod tests {
             DriftStepper::new(&sim, cfg.fraction_neighbourhood, cfg.fraction_radius_factor);
         // Height of the grain's material site (the exchange moves it site by site).
         let z_of_cement = |sim: &Simulation<2>, st: &DriftStepper<2>| {
-            (0..sim.particles.len())
-                .find(|&i| sim.particles.phase[i] == CEMENT)
-                .and_then(|i| st.site_of(sim.particles.id[i]))
+            (0..sim.particles().len())
+                .find(|&i| sim.particles().phase[i] == CEMENT)
+                .and_then(|i| st.site_of(sim.particles().id[i]))
                 .map(|s| (s[1] as f64 + 0.5) * l0)
                 .unwrap()
         };
@@ -346,9 +346,9 @@ mod tests {
         let (mut t, mut t_a, mut z_a) = (0.0, None, 0.0);
         let mut result = None;
         for _ in 0..20_000 {
-            let t0 = sim.time_s;
+            let t0 = sim.time_s();
             sim.step().unwrap();
-            let dt = cfg.time_scale * (sim.time_s - t0);
+            let dt = cfg.time_scale * (sim.time_s() - t0);
             stepper.apply(&mut sim, &cfg, &drift as &StokesDrift, &params, t, dt);
             t += dt;
             let z = z_of_cement(&sim, &stepper);

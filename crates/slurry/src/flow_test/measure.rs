@@ -124,9 +124,9 @@ impl FlowProbe {
 
     /// The sample, and whether slurry on the plate (below 4 l0) is within 2 l0 of its edge.
     fn measure_with_edge<const D: usize>(&self, sim: &Simulation<D>) -> (Sample, bool) {
-        let p = &sim.particles;
-        let l0 = sim.consts.l0;
-        let n0 = sim.consts.n0;
+        let p = sim.particles();
+        let l0 = sim.consts().l0;
+        let n0 = sim.consts().n0;
         let full = self.model_fraction == 1.0;
         let mut ext = [[f64::INFINITY, f64::NEG_INFINITY]; 2];
         let mut cells: HashSet<(i64, i64)> = HashSet::new();
@@ -189,7 +189,7 @@ impl FlowProbe {
             }
         }
         let sample = Sample {
-            time_s: sim.time_s,
+            time_s: sim.time_s(),
             spread_x_m: sx,
             spread_y_m: sy,
             spread_eq_m: spread_eq,
@@ -202,13 +202,13 @@ impl FlowProbe {
     }
 
     fn sample<const D: usize>(&mut self, sim: &Simulation<D>) {
-        if sim.time_s + 1e-12 < self.next_sample_s {
+        if sim.time_s() + 1e-12 < self.next_sample_s {
             return;
         }
         let (s, at_edge) = self.measure_with_edge(sim);
         self.reached_plate_edge |= at_edge;
         self.samples.push(s);
-        while self.next_sample_s <= sim.time_s + 1e-12 {
+        while self.next_sample_s <= sim.time_s() + 1e-12 {
             self.next_sample_s += self.rule.config.sample_s;
         }
         self.detect_stop();
@@ -309,13 +309,13 @@ impl<const D: usize> Probe<D> for FlowProbe {
     }
     fn finished(&self, sim: &Simulation<D>) -> bool {
         self.reached_plate_edge
-            || sim.time_s >= self.rule.config.max_time_s
+            || sim.time_s() >= self.rule.config.max_time_s
             || self
                 .stop_time_s
-                .is_some_and(|t| sim.time_s >= t + self.rule.config.hold_s)
+                .is_some_and(|t| sim.time_s() >= t + self.rule.config.hold_s)
     }
     fn progress(&self, sim: &Simulation<D>) -> f64 {
-        (sim.time_s / self.rule.config.max_time_s).min(1.0)
+        (sim.time_s() / self.rule.config.max_time_s).min(1.0)
     }
     fn save(&self) -> Value {
         json!({
@@ -326,7 +326,7 @@ impl<const D: usize> Probe<D> for FlowProbe {
     /// `flowing`: 1 for slurry with γ̇ ≥ γ̇c, 0 for immobile slurry, −1 for walls (the
     /// paper's Figure 10 colouring).
     fn frame_fields(&self, sim: &Simulation<D>) -> Vec<mps_core::io::ExtraField> {
-        let p = &sim.particles;
+        let p = sim.particles();
         let flag = (0..p.len())
             .map(|i| match p.kind[i] {
                 Kind::Fluid if p.shear_rate[i] >= self.critical_shear_rate_per_s => 1.0,

@@ -51,7 +51,7 @@ pub fn run_flow<const D: usize>(
     if probe.reached_plate_edge {
         return Err(FlowError::PlateEdge {
             radius_mm: setup.plate_radius_m * 1e3,
-            time_s: sim.time_s,
+            time_s: sim.time_s(),
         });
     }
     let result = probe

@@ -244,8 +244,8 @@ pub fn build<const D: usize>(
         age_at_start_s: 0.0,
         time_factor: 1.0,
     };
-    let mut sim = Simulation::new(p, Domain::new(lo, hi), params, Box::new(rheology), motions)?;
-    sim.body_slip = vec![cfg.plate, cfg.cylinder_wall, WallSlip::FreeSlip];
+    let sim = Simulation::new(p, Domain::new(lo, hi), params, Box::new(rheology), motions)?
+        .with_body_slip(vec![cfg.plate, cfg.cylinder_wall, WallSlip::FreeSlip])?;
     let fraction = if quarter {
         0.5f64.powi(D as i32 - 1)
     } else {
@@ -289,6 +289,6 @@ mod tests {
             "{}",
             f.sample_volume
         );
-        assert!(sim.particles.body.iter().all(|&b| b <= CYLINDER));
+        assert!(sim.particles().body.iter().all(|&b| b <= CYLINDER));
     }
 }

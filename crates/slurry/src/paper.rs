@@ -283,6 +283,50 @@ pub struct RheologyInverse {
     pub critical_shear_rate_per_s: f64,
 }
 
+impl RheologyInverse {
+    /// First and last age of the table (min).
+    pub fn age_range_min(&self) -> (f64, f64) {
+        (self.age_min[0], self.age_min[self.age_min.len() - 1])
+    }
+}
+
+/// A Bingham parameter pair of Table 8 (looked up or interpolated).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct BinghamPoint {
+    /// Yield stress, Pa.
+    pub yield_stress_pa: f64,
+    /// Plastic viscosity, Pa·s.
+    pub plastic_viscosity_pa_s: f64,
+}
+
+/// Errors of the paper-data look-ups.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PaperError {
+    /// The case is not one of the paper's.
+    #[error("unknown case '{case}' (built-in: {known})")]
+    UnknownCase {
+        /// The name asked for.
+        case: String,
+        /// The paper's case names, comma separated.
+        known: String,
+    },
+    /// The age lies outside Table 8's ages of the case.
+    #[error("--age {age_min} min is outside the data of {case} ({first_min}-{last_min} min)")]
+    AgeOutsideTable8 {
+        /// Case.
+        case: String,
+        /// The age asked for (min).
+        age_min: f64,
+        /// First age of Table 8 (min).
+        first_min: f64,
+        /// Last age of Table 8 (min).
+        last_min: f64,
+    },
+    /// Table 8 does not form a valid rheology source.
+    #[error(transparent)]
+    Source(#[from] crate::rheology::SourceError),
+}
+
 /// The paper's fit of Eq. 8, `F(t) = F_inf + (F0 − F_inf)·exp(−alpha·t^b)`,
 /// t in min. (Known to be inconsistent with the measurements; see
 /// [`PaperData::inconsistencies`].)
@@ -345,6 +389,99 @@ impl PaperData {
         self.rheology_inverse
             .iter()
             .find(|m| m.case.eq_ignore_ascii_case(case))
+    }
+
+    /// Table 8 value of `case` at `age_min` (min), if the paper lists that age
+    /// (within 1e-9 min).
+    pub fn table8_at(&self, case: &str, age_min: f64) -> Option<BinghamPoint> {
+        let inv = self.rheology_inverse_for(case)?;
+        let i = inv
+            .age_min
+            .iter()
+            .position(|a| (a - age_min).abs() < 1e-9)?;
+        Some(BinghamPoint {
+            yield_stress_pa: inv.yield_stress_pa[i],
+            plastic_viscosity_pa_s: inv.plastic_viscosity_pa_s[i],
+        })
+    }
+
+    /// Table 8 of `case` interpolated linearly in age (min), within its ages (`None`
+    /// outside them or for an unknown case).
+    pub fn table8_interp(&self, case: &str, age_min: f64) -> Option<BinghamPoint> {
+        let inv = self.rheology_inverse_for(case)?;
+        let a = &inv.age_min;
+        if age_min < a[0] || age_min > a[a.len() - 1] {
+            return None;
+        }
+        let k = a.windows(2).position(|w| age_min <= w[1]).unwrap_or(0);
+        let w = (age_min - a[k]) / (a[k + 1] - a[k]);
+        let lerp = |v: &[f64]| v[k] + w * (v[k + 1] - v[k]);
+        Some(BinghamPoint {
+            yield_stress_pa: lerp(&inv.yield_stress_pa),
+            plastic_viscosity_pa_s: lerp(&inv.plastic_viscosity_pa_s),
+        })
+    }
+
+    /// Bingham rheology of `case` at `age_min` (min) from Table 8: linear in age
+    /// between its ages (interpolated on ages in seconds, as the rheology sources do),
+    /// with Table 8's critical shear rate. Errors for an unknown case or an age outside
+    /// the table.
+    pub fn table8_rheology_at(
+        &self,
+        case: &str,
+        age_min: f64,
+    ) -> Result<crate::rheology::RheologyParams, PaperError> {
+        use crate::rheology::{AgeingSource, PiecewiseLinearSource, RheologyParams};
+        let inv = self
+            .rheology_inverse_for(case)
+            .ok_or_else(|| PaperError::UnknownCase {
+                case: case.to_string(),
+                known: self.case_names().join(", "),
+            })?;
+        let (a0, a1) = inv.age_range_min();
+        if !(age_min >= a0 && age_min <= a1) {
+            return Err(PaperError::AgeOutsideTable8 {
+                case: inv.case.clone(),
+                age_min,
+                first_min: a0,
+                last_min: a1,
+            });
+        }
+        let params: Vec<RheologyParams> = inv
+            .yield_stress_pa
+            .iter()
+            .zip(&inv.plastic_viscosity_pa_s)
+            .map(|(&t, &e)| RheologyParams::bingham(t, e, inv.critical_shear_rate_per_s))
+            .collect();
+        let ages: Vec<f64> = inv.age_min.iter().map(|m| m * 60.0).collect();
+        let src = PiecewiseLinearSource::new(ages, params)?;
+        Ok(src.params_at(age_min * 60.0))
+    }
+
+    /// The paper's Eq. 8 fit of `case` (ASCII case ignored).
+    pub fn eq8_fit_for(&self, case: &str) -> Option<Eq8Fit> {
+        self.eq8_flow_decay_fit
+            .iter()
+            .find(|(k, _)| k.eq_ignore_ascii_case(case))
+            .map(|(_, v)| *v)
+    }
+
+    /// The paper's Eq. 9 fit of `case` (ASCII case ignored).
+    pub fn eq9_fit_for(&self, case: &str) -> Option<Eq9Fit> {
+        self.eq9_kww_fit
+            .iter()
+            .find(|(k, _)| k.eq_ignore_ascii_case(case))
+            .map(|(_, v)| *v)
+    }
+
+    /// Flow measurements of `case` sorted by age: (age min, spread mm).
+    pub fn flow_points_sorted(&self, case: &str) -> Vec<(f64, f64)> {
+        let mut flow: Vec<(f64, f64)> = self
+            .flow_measurements_for(case)
+            .map(|m| (m.age_min, m.spread_mm))
+            .collect();
+        flow.sort_by(|a, b| a.0.total_cmp(&b.0));
+        flow
     }
 }
 
@@ -470,6 +607,33 @@ mod tests {
         for key in ["mixture_density", "eq8", "eq9", "yield_vs_spread"] {
             assert!(p.inconsistencies.contains_key(key), "{key}");
         }
+    }
+
+    #[test]
+    fn table8_lookup_and_interpolation() {
+        let p = paper();
+        let at = p.table8_at("Case-2", 30.0).unwrap();
+        assert_eq!((at.yield_stress_pa, at.plastic_viscosity_pa_s), (30.0, 0.6));
+        assert_eq!(p.table8_at("Case-2", 50.0), None);
+        assert_eq!(p.table8_at("Case-3", 0.0), None);
+        // Halfway between 30 min (30 Pa, 0.6 Pa·s) and 60 min (170 Pa, 2.0 Pa·s).
+        let i = p.table8_interp("Case-2", 45.0).unwrap();
+        assert!((i.yield_stress_pa - 100.0).abs() < 1e-9);
+        assert!((i.plastic_viscosity_pa_s - 1.3).abs() < 1e-9);
+        assert_eq!(p.table8_interp("Case-2", 61.0), None);
+        let r = p.table8_rheology_at("case-2", 45.0).unwrap();
+        assert!((r.yield_stress_pa - 100.0).abs() < 1e-9);
+        assert!((r.plastic_viscosity_pa_s - 1.3).abs() < 1e-9);
+        assert_eq!(r.critical_shear_rate_per_s, 0.05);
+        let e = p.table8_rheology_at("Case-2", 70.0).unwrap_err().to_string();
+        assert_eq!(e, "--age 70 min is outside the data of Case-2 (0-60 min)");
+        assert!(matches!(
+            p.table8_rheology_at("Case-9", 0.0),
+            Err(PaperError::UnknownCase { .. })
+        ));
+        assert_eq!(p.eq9_fit_for("CASE-2").unwrap().tau_min, 41.3);
+        assert_eq!(p.eq8_fit_for("Case-1").unwrap().alpha, 0.00012);
+        assert_eq!(p.flow_points_sorted("Case-1"), [(0.0, 245.0), (60.0, 215.0)]);
     }
 
     #[test]

@@ -15,6 +15,9 @@ use thiserror::Error;
 /// The paper's workability threshold on the flow spread, mm.
 pub const DEFAULT_THRESHOLD_MM: f64 = 180.0;
 
+/// Default search horizon of the working time (min): 24 h, the bleeding test.
+pub const DEFAULT_HORIZON_MIN: f64 = 24.0 * 60.0;
+
 /// Options of [`working_time`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WorkingTimeOptions {
@@ -37,7 +40,7 @@ impl Default for WorkingTimeOptions {
         Self {
             threshold_mm: DEFAULT_THRESHOLD_MM,
             start_min: 0.0,
-            horizon_min: 24.0 * 60.0,
+            horizon_min: DEFAULT_HORIZON_MIN,
             scan_step_min: 0.5,
             tolerance_min: 1e-9,
         }

@@ -1,57 +1,30 @@
 //! `slurry-mps reproduce`: the paper's whole study on its built-in data, as one report.
 //!
-//! Stages: mix design (Tables 1–2); forward flow runs with the paper's Table 8
-//! parameters; the inverse analysis (`invert`); the ageing fits (Eq. 8, Eq. 9, linear
-//! build-up) with the paper-consistency lines; bleeding (1-D model); working time. Writes
-//! `report.md`, `report.html`, `figures/*.png|svg` and `summary.json` (every number of
-//! the report) into the output directory. Forward runs are cached (`DIR/cache`), so a
-//! repeated call only re-renders.
+//! The study runs in `slurry::study::reproduce` (mix design, forward flow runs with
+//! Table 8, inverse analysis, ageing fits, working time, bleeding, the Fig. 10 snapshot);
+//! this command renders its result as `report.md`, `report.html`, `figures/*.png|svg`,
+//! the CSV tables and `summary.json` (every number of the report) in the output
+//! directory. Forward runs are cached (`DIR/cache`), so a repeated call only re-renders.
 
-use crate::commands::invert::{
-    self, case_config, figures as inverse_figures, forward_runs_csv, inverse_json, paper_targets,
-    run_batch, table8_at, table8_csv, Batch, Counted, Outcome,
-};
-use crate::common::{progress, write_summary};
+use crate::commands::invert;
+use crate::common::{bar_callback, progress, write_summary};
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
-use indicatif::ProgressBar;
+use clap::Args;
 use mps_core::io::write_atomic;
-use mps_core::particles::Kind;
-use mps_core::runner::RunOptions;
-use mps_core::SolverParams;
-use rayon::prelude::*;
-use serde_json::{json, Map, Value};
-use slurry::ageing::{
-    paper_consistency, FlowDecay, FlowDecayFitSpec, Kww, KwwFitSpec, LinearBuildUp, LinearFitSpec,
-    Param,
-};
-use slurry::bleed1d::{self, paper_source, Bleed1dParams, ViscosityHistory};
-use slurry::bleed_test::{run_bleed, BleedRunOptions, BleedTestConfig, DensityChoice};
-use slurry::flow_test::{build, FlowProbe};
-use slurry::inverse::{FlowModel, InverseOptions, MpsFlowModel, RunCache};
-use slurry::mix::paper_case;
+use serde::Serialize;
 use slurry::paper::paper;
-use slurry::working_time::{working_time, SpreadCurve, WorkingTimeOptions, DEFAULT_THRESHOLD_MM};
+use slurry::study::reproduce::{BleedOutcome, BleedRow, Snapshot};
+use slurry::study::{forward_runs_csv, table8_csv, ReproduceOptions, ReproduceResult};
+use slurry::working_time::DEFAULT_THRESHOLD_MM;
 use slurry_plot::plot::{Figure, LineChart, ScatterMap, Series, SeriesStyle};
 use slurry_plot::report::{Align, Report, Table};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicUsize;
-use std::time::Instant;
-
-/// Particle size of `--quick` (mm): the coarsest the 80 mm cylinder allows with margin.
-pub const QUICK_PARTICLE_SIZE_MM: f64 = 7.0;
 
 /// Arguments of `reproduce`.
 #[derive(Args)]
 pub struct ReproduceArgs {
-    /// Coarse, fast run (the default): 7 mm flow particles, single inversion pass;
-    /// about 5–10 minutes on 2 cores.
-    #[arg(long, conflicts_with = "fidelity")]
-    quick: bool,
-    /// `paper`: the paper's 2 mm flow particles, inversion refined from a 6 mm pass
-    /// (hours on 2 cores).
-    #[arg(long, value_enum)]
-    fidelity: Option<Fidelity>,
+    #[command(flatten)]
+    options: ReproduceOptions,
     /// Output directory (report.md, report.html, figures/, summary.json, cache/).
     #[arg(long, value_name = "DIR", default_value = "out/reproduce")]
     out: PathBuf,
@@ -61,18 +34,6 @@ pub struct ReproduceArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// Site temperature (°C, −10 to 60; default 20, the paper's). Changes the working time
-    /// through the Arrhenius equivalent age (E_a 33.5 kJ/mol, docs/engineering-answers.md);
-    /// the flow and bleeding runs stay at the paper's 20 °C.
-    #[arg(long, value_name = "C")]
-    temperature: Option<f64>,
-}
-
-/// Resolution of the study.
-#[derive(Clone, Copy, ValueEnum, PartialEq, Eq, Debug)]
-pub enum Fidelity {
-    /// The paper's 2 mm flow particles.
-    Paper,
 }
 
 fn f1(v: f64) -> String {
@@ -90,50 +51,89 @@ fn opt(v: Option<f64>, f: fn(f64) -> String) -> String {
 fn pct(ours: f64, paper: f64) -> String {
     format!("{:+.0} %", (ours / paper - 1.0) * 100.0)
 }
+fn inconsistency(key: &str) -> &'static str {
+    paper()
+        .inconsistencies
+        .get(key)
+        .map_or("see paper-data.toml", |s| s.as_str())
+}
 
-/// Stage bounds of the progress bar (per mille).
-fn stage(pb: &ProgressBar, pos: u64, msg: &str) {
-    pb.set_position(pos);
-    pb.set_message(msg.to_string());
+/// The `reproduce` summary: the study result and the figures drawn from it.
+#[derive(Serialize)]
+struct Summary<'a> {
+    #[serde(flatten)]
+    result: &'a ReproduceResult,
+    figures: Vec<String>,
+    bleeding_figures: Vec<String>,
 }
 
 /// Entry point.
 pub fn run(a: ReproduceArgs) -> Result<()> {
-    let t0 = Instant::now();
-    let paper_fidelity = a.fidelity == Some(Fidelity::Paper);
-    let site_temperature_c = a.temperature.unwrap_or(20.0);
-    let site_clock = slurry::temperature::EquivalentAge::constant(
-        slurry::temperature::Arrhenius::default(),
-        site_temperature_c,
-    )?;
-    let _ = a.quick; // the default
-    let (l0_mm, coarse_mm) = if paper_fidelity {
-        (2.0, Some(6.0))
-    } else {
-        (QUICK_PARTICLE_SIZE_MM, None)
-    };
     let dir = &a.out;
     std::fs::create_dir_all(dir.join("figures"))
         .with_context(|| format!("creating {}", dir.display()))?;
     let cdir = invert::cache_dir(a.cache.as_deref(), Some(dir));
-    let cache = RunCache::on_disk(&cdir).map_err(anyhow::Error::msg)?;
     let pb = progress(a.quiet, "reproduce");
-    let p = paper();
-    let cases: Vec<String> = p.case_names().iter().map(|s| s.to_string()).collect();
+    let r = slurry::study::reproduce::run(&a.options, &cdir, &bar_callback(&pb))?;
+    pb.set_position(980);
+    pb.set_message("report");
+    let (rep, figures, bleeding_figures) = render(dir, &a.options, &r)?;
+    rep.write(dir)?;
+    let summary = Summary {
+        result: &r,
+        figures,
+        bleeding_figures,
+    };
+    write_summary(Some(dir), &serde_json::to_value(&summary)?)?;
+    pb.finish_and_clear();
+    println!(
+        "reproduce: wrote {}/report.md, report.html, summary.json and figures/ in {:.0} s",
+        dir.display(),
+        r.wall_time_s
+    );
+    Ok(())
+}
+
+/// The report, the figure stems and the Fig. 11 stems; writes the figures and CSVs.
+fn render(
+    dir: &Path,
+    o: &ReproduceOptions,
+    r: &ReproduceResult,
+) -> Result<(Report, Vec<String>, Vec<String>)> {
     let mut rep = Report::new("Reproduction of Inazumi, Tazuke & Kashima (2025)");
-    let mut summary = Map::new();
+    intro(&mut rep, o);
+    mix_section(&mut rep, r);
+    forward_section(&mut rep, r);
+    let [s13, s14] = inverse_section(&mut rep, dir, r)?;
+    let s9 = fits_section(&mut rep, dir, r)?;
+    working_time_section(&mut rep, r);
+    let (s12, fig11) = bleeding_section(&mut rep, dir, r)?;
+    let mut figures = vec![s9, s13, s14];
+    figures.extend(snapshot_section(&mut rep, dir, r));
+    rep.heading(2, "Run");
+    rep.paragraph(format!(
+        "Wall time {:.0} s on this machine ({} forward simulations run, the rest from the \
+         cache in `{}`).",
+        r.wall_time_s, r.simulations, r.inverse_runs.cache_dir
+    ));
+    figures.extend(s12);
+    Ok((rep, figures, fig11))
+}
+
+fn intro(rep: &mut Report, o: &ReproduceOptions) {
+    let (l0_mm, coarse_mm) = o.flow_particle_sizes_mm();
     rep.paragraph(format!(
         "Generated by `slurry-mps reproduce{}` on the paper's built-in data \
          (J. Compos. Sci. 9, 361). Flow particles l0 = **{l0_mm} mm**{} (the paper used 2 mm). \
          Every number below is also in `summary.json`.",
-        if paper_fidelity {
+        if o.paper_fidelity() {
             " --fidelity paper"
         } else {
             " --quick"
         },
         coarse_mm.map_or(String::new(), |c| format!(", inversion started on {c} mm")),
     ));
-    if !paper_fidelity {
+    if !o.paper_fidelity() {
         rep.warning(format!(
             "Quick mode: at {l0_mm} mm the quarter-symmetry cylinder holds only about 300 fluid \
              particles, so spreads and stoppage times carry discretisation noise of several \
@@ -142,11 +142,11 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
              the study at 2 mm."
         ));
     }
+}
 
-    // ---- 1. Mix design ----
-    stage(&pb, 10, "mix design");
+fn mix_section(rep: &mut Report, r: &ReproduceResult) {
     rep.heading(2, "1. Mix design (Tables 1 and 2)");
-    let mut mix_t = Table::new([
+    let mut t = Table::new([
         "case",
         "cement kg/m³",
         "bentonite",
@@ -161,94 +161,37 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         "closure error %",
     ])
     .align([Align::Left].into_iter().chain([Align::Right; 11]));
-    let mut mix_json = Vec::new();
-    for c in &cases {
-        let m = paper_case(c)?;
-        let d = m.design();
-        let pm = p.mix(c).context("no Table 1 row")?;
-        let t2 = p.flow_model.mixture_density_for(c);
-        mix_t = mix_t.row([
-            c.clone(),
+    for m in &r.mix {
+        t = t.row([
+            m.case.clone(),
             f1(m.cement_kg_m3),
             f1(m.bentonite_kg_m3),
             f1(m.accelerator_kg_m3),
             f2(m.water_kg_m3),
-            opt(d.water_cement_ratio, f3),
-            f2(pm.water_cement_ratio),
-            f2(d.density_kg_m3),
-            opt(t2, f1),
-            t2.map_or("–".into(), |t| format!("{:+.2}", d.density_kg_m3 - t)),
-            f2(d.water_volume_fraction_percent),
-            f3(d.closure_error_percent),
+            opt(m.water_cement_ratio, f3),
+            f2(m.paper_water_cement_ratio),
+            f2(m.density_kg_m3),
+            opt(m.paper_table2_density_kg_m3, f1),
+            m.density_difference_kg_m3
+                .map_or("–".into(), |d| format!("{d:+.2}")),
+            f2(m.volume_fraction_percent.water),
+            f3(m.closure_error_percent),
         ]);
-        mix_json.push(json!({
-            "case": c,
-            "cement_kg_m3": m.cement_kg_m3,
-            "bentonite_kg_m3": m.bentonite_kg_m3,
-            "accelerator_kg_m3": m.accelerator_kg_m3,
-            "water_kg_m3": m.water_kg_m3,
-            "density_kg_m3": d.density_kg_m3,
-            "paper_table2_density_kg_m3": t2,
-            "density_difference_kg_m3": t2.map(|t| d.density_kg_m3 - t),
-            "water_cement_ratio": d.water_cement_ratio,
-            "paper_water_cement_ratio": pm.water_cement_ratio,
-            "volume_fraction_percent": {
-                "water": d.water_volume_fraction_percent,
-                "cement": d.cement_volume_fraction_percent,
-                "bentonite": d.bentonite_volume_fraction_percent,
-                "accelerator": d.accelerator_volume_fraction_percent,
-            },
-            "closure_error_percent": d.closure_error_percent,
-        }));
     }
-    rep.table(mix_t).note(format!(
+    rep.table(t).note(format!(
         "Differs from the paper: Table 2 gives 1191 kg/m³ for both cases, but the Table 1 \
          masses and specific gravities give the densities above ({}). The flow runs use our \
          mix-design densities.",
-        p.inconsistencies
-            .get("mixture_density")
-            .map_or("see paper-data.toml", |s| s.as_str())
+        inconsistency("mixture_density")
     ));
-    summary.insert("mix".into(), json!(mix_json));
+}
 
-    // ---- 2. Forward runs with Table 8 ----
-    stage(&pb, 30, "forward flow runs with Table 8");
-    let count = AtomicUsize::new(0);
-    let mut fw_items = Vec::new();
-    for c in &cases {
-        let inv = p.rheology_inverse_for(c).context("no Table 8 row")?;
-        for (i, &age) in inv.age_min.iter().enumerate() {
-            fw_items.push((
-                c.clone(),
-                age,
-                inv.yield_stress_pa[i],
-                inv.plastic_viscosity_pa_s[i],
-            ));
-        }
-    }
-    let fw: Vec<std::result::Result<(slurry::inverse::Forward, bool), String>> = fw_items
-        .par_iter()
-        .map(|(c, _, ty, eta)| {
-            let m = Counted {
-                inner: MpsFlowModel::new(case_config(c), l0_mm * 1e-3)?,
-                pb: &pb,
-                count: &count,
-            };
-            let key = m.key();
-            if let Some(f) = cache.get(&key, *ty, *eta) {
-                return Ok((f, true));
-            }
-            let f = m.run(*ty, *eta)?;
-            cache.put(&key, *ty, *eta, &f)?;
-            Ok((f, false))
-        })
-        .collect();
-    let (stop_lo, stop_hi) = (p.stoppage.stoppage_time_s[0], p.stoppage.stoppage_time_s[1]);
+fn forward_section(rep: &mut Report, r: &ReproduceResult) {
     rep.heading(
         2,
         "2. Forward flow runs with the paper's Table 8 parameters",
     );
-    let mut fw_t = Table::new([
+    let mut t = Table::new([
         "case",
         "age min",
         "τy Pa",
@@ -261,122 +204,48 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         "stop paper s",
     ])
     .align([Align::Left].into_iter().chain([Align::Right; 9]));
-    let mut fw_json = Vec::new();
-    for ((c, age, ty, eta), r) in fw_items.iter().zip(&fw) {
-        let meas = p
-            .flow_measurements_for(c)
-            .find(|m| m.age_min == *age)
-            .map(|m| m.spread_mm);
-        let mut cfg = case_config(c);
-        cfg.rheology.yield_stress_pa = *ty;
-        let rc = cfg
-            .roussel_coussot_diameter_m(cfg.sample_volume_m3())
-            .map(|d| d * 1e3);
-        match r {
-            Ok((f, cached)) => {
+    for w in &r.forward_table8 {
+        let meas = w.spread_measured_mm;
+        let [stop_lo, stop_hi] = w.stop_time_paper_range_s;
+        let (spread, diff, stop) = match &w.run {
+            Ok((f, _)) => {
                 let s = f.spread_m * 1e3;
-                fw_t = fw_t.row([
-                    c.clone(),
-                    format!("{age}"),
-                    format!("{ty}"),
-                    format!("{eta}"),
-                    if f.reached_plate_edge {
-                        format!("> {}", f1(s))
-                    } else {
-                        f1(s)
-                    },
-                    opt(meas, f1),
-                    meas.map_or("–".into(), |m| pct(s, m)),
-                    opt(rc, f1),
-                    opt(f.stop_time_s, f3),
-                    format!("{stop_lo}–{stop_hi}"),
-                ]);
-                fw_json.push(json!({
-                    "case": c, "age_min": age, "yield_stress_pa": ty, "plastic_viscosity_pa_s": eta,
-                    "spread_simulated_mm": s, "reached_plate_edge": f.reached_plate_edge,
-                    "spread_measured_mm": meas, "thin_layer_spread_mm": rc,
-                    "stop_time_simulated_s": f.stop_time_s,
-                    "stop_time_paper_range_s": [stop_lo, stop_hi],
-                    "steps": f.steps, "wall_time_s": f.wall_time_s, "cached": cached,
-                    "particle_size_mm": l0_mm, "error": null,
-                }));
+                let shown = if f.reached_plate_edge {
+                    format!("> {}", f1(s))
+                } else {
+                    f1(s)
+                };
+                let diff = meas.map_or("–".into(), |m| pct(s, m));
+                (shown, diff, opt(f.stop_time_s, f3))
             }
-            Err(e) => {
-                fw_t = fw_t.row([
-                    c.clone(),
-                    format!("{age}"),
-                    format!("{ty}"),
-                    format!("{eta}"),
-                    format!("failed: {e}"),
-                    opt(meas, f1),
-                    "–".into(),
-                    opt(rc, f1),
-                    "–".into(),
-                    format!("{stop_lo}–{stop_hi}"),
-                ]);
-                fw_json.push(json!({
-                    "case": c, "age_min": age, "yield_stress_pa": ty, "plastic_viscosity_pa_s": eta,
-                    "spread_simulated_mm": null, "spread_measured_mm": meas,
-                    "thin_layer_spread_mm": rc, "error": e,
-                }));
-            }
-        }
+            Err(e) => (format!("failed: {e}"), "–".into(), "–".into()),
+        };
+        t = t.row([
+            w.case.clone(),
+            format!("{}", w.age_min),
+            format!("{}", w.yield_stress_pa),
+            format!("{}", w.plastic_viscosity_pa_s),
+            spread,
+            opt(meas, f1),
+            diff,
+            opt(w.thin_layer_spread_mm, f1),
+            stop,
+            format!("{stop_lo}–{stop_hi}"),
+        ]);
     }
-    rep.table(fw_t).note(format!(
+    rep.table(t).note(format!(
         "Differs from the paper: with Table 8's early-age yield stresses (1.8 and 2.0 Pa) the \
          slurry spreads far beyond the measured 240–245 mm in our model, as the thin-layer \
          stop solution predicts ({}). Table 8 and the measured spreads cannot both hold for a \
          Bingham fluid of this density in this cylinder. `>` marks a run that reached the \
          plate edge (the spread is at least the plate diameter).",
-        p.inconsistencies
-            .get("yield_vs_spread")
-            .map_or("see paper-data.toml", |s| s.as_str())
+        inconsistency("yield_vs_spread")
     ));
-    summary.insert("forward_table8".into(), json!(fw_json));
+}
 
-    // ---- 3. Inverse analysis ----
-    stage(&pb, 200, "inverse analysis");
-    let targets = paper_targets("all")?;
-    let batch = Batch {
-        l0_m: l0_mm * 1e-3,
-        coarse_l0_m: coarse_mm.map(|c| c * 1e-3),
-        options: InverseOptions {
-            stop_scatter_s: invert::PAPER_STOP_SCATTER_S,
-            ..Default::default()
-        },
-        cache,
-    };
-    let sub = ProgressBar::hidden();
-    let outs: Vec<Outcome> = run_batch(&targets, &batch, &sub, &count)?;
-    stage(&pb, 850, "inverse analysis done");
-    let inverse: Vec<Value> = targets
-        .iter()
-        .zip(&outs)
-        .map(|(t, o)| inverse_json(t, o))
-        .collect();
-    write_atomic(
-        &dir.join("forward_runs.csv"),
-        forward_runs_csv(&targets, &outs).as_bytes(),
-    )?;
-    write_atomic(
-        &dir.join("table8.csv"),
-        table8_csv(&targets, &outs).as_bytes(),
-    )?;
-    let [s13, s14] = inverse_figures(dir, &targets, &outs)?;
-    rep.heading(2, "3. Inverse analysis (Table 8, Figures 13–14)");
-    rep.paragraph(format!(
-        "For each measured spread (Section 4.1) and the stoppage time 0.35 s (the middle of \
-         Table 5's 0.3–0.4 s), τy is found on the spread (start: Roussel–Coussot thin-layer \
-         inversion) and η on the stoppage time along the spread-matching curve; tolerances \
-         {} % spread and {} s stoppage time. Ranges: τy for spread ± {} mm, η for stoppage \
-         time ± {} s (linearised from the last forward runs). Every forward run is in \
-         `forward_runs.csv`; the table in `table8.csv`.",
-        batch.options.spread_tol_rel * 100.0,
-        batch.options.stop_tol_s,
-        batch.options.spread_scatter_m * 1e3,
-        batch.options.stop_scatter_s
-    ));
-    let mut inv_t = Table::new([
+/// The inverse-analysis table.
+fn inverse_table(r: &ReproduceResult) -> Table {
+    let mut t = Table::new([
         "case",
         "age min",
         "spread meas mm",
@@ -391,70 +260,101 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         "runs",
     ])
     .align([Align::Left].into_iter().chain([Align::Right; 11]));
-    for (t, o) in targets.iter().zip(&outs) {
-        let p8 = table8_at(&t.case, t.age_min);
-        let p8i = invert::table8_interp(&t.case, t.age_min);
-        let p8s = |i: usize| match (p8, p8i) {
-            (Some(v), _) => format!("{}", if i == 0 { v.0 } else { v.1 }),
-            (None, Some(v)) => format!("({:.3} interp.)", if i == 0 { v.0 } else { v.1 }),
-            _ => "–".into(),
+    for e in &r.inverse {
+        let tg = &e.target;
+        let (p8, p8i) = (e.table8(), e.table8_interpolated());
+        let p8s = |i: usize| {
+            let pick = |v: slurry::paper::BinghamPoint| {
+                if i == 0 {
+                    v.yield_stress_pa
+                } else {
+                    v.plastic_viscosity_pa_s
+                }
+            };
+            match (p8, p8i) {
+                (Some(v), _) => format!("{}", pick(v)),
+                (None, Some(v)) => format!("({:.3} interp.)", pick(v)),
+                _ => "–".into(),
+            }
         };
-        match o {
-            Ok(r) => {
-                let tr = r
+        let head = [
+            tg.case.clone(),
+            format!("{}", tg.age_min),
+            f1(tg.spread_m * 1e3),
+        ];
+        let rest: [String; 9] = match &e.outcome {
+            Ok(x) => {
+                let tr = x
                     .yield_stress_range_pa
                     .map_or(String::new(), |(a, b)| format!(" ({}–{})", f2(a), f2(b)));
-                let er = r
+                let er = x
                     .viscosity_range_pa_s
                     .map_or(String::new(), |(a, b)| format!(" ({}–{})", f3(a), f3(b)));
-                inv_t = inv_t.row([
-                    t.case.clone(),
-                    format!("{}", t.age_min),
-                    f1(t.spread_m * 1e3),
-                    f1(r.spread_simulated_m * 1e3),
-                    if r.spread_converged { "yes" } else { "no" }.into(),
-                    opt(r.stop_time_simulated_s, f3),
-                    format!("{}{tr}", f2(r.yield_stress_pa)),
+                [
+                    f1(x.spread_simulated_m * 1e3),
+                    if x.spread_converged { "yes" } else { "no" }.into(),
+                    opt(x.stop_time_simulated_s, f3),
+                    format!("{}{tr}", f2(x.yield_stress_pa)),
                     p8s(0),
-                    format!("{}{er}", f3(r.plastic_viscosity_pa_s)),
+                    format!("{}{er}", f3(x.plastic_viscosity_pa_s)),
                     p8s(1),
-                    r.eta_status.name().to_string(),
-                    format!("{}", r.runs.len()),
-                ]);
+                    x.eta_status.name().to_string(),
+                    format!("{}", x.runs.len()),
+                ]
             }
-            Err(e) => {
-                inv_t = inv_t.row([
-                    t.case.clone(),
-                    format!("{}", t.age_min),
-                    f1(t.spread_m * 1e3),
-                    format!("failed: {e}"),
-                    "–".into(),
-                    "–".into(),
-                    "–".into(),
-                    p8s(0),
-                    "–".into(),
-                    p8s(1),
-                    "–".into(),
-                    "–".into(),
-                ]);
-            }
-        }
+            Err(err) => [
+                format!("failed: {err}"),
+                "–".into(),
+                "–".into(),
+                "–".into(),
+                p8s(0),
+                "–".into(),
+                p8s(1),
+                "–".into(),
+                "–".into(),
+            ],
+        };
+        t = t.row(head.into_iter().chain(rest));
     }
-    let total_runs: usize = outs.iter().flatten().map(|r| r.runs.len()).sum();
-    let sims: usize = outs.iter().flatten().map(|r| r.simulations).sum();
-    rep.table(inv_t)
+    t
+}
+
+fn inverse_section(rep: &mut Report, dir: &Path, r: &ReproduceResult) -> Result<[String; 2]> {
+    write_atomic(
+        &dir.join("forward_runs.csv"),
+        forward_runs_csv(&r.inverse).as_bytes(),
+    )?;
+    write_atomic(&dir.join("table8.csv"), table8_csv(&r.inverse).as_bytes())?;
+    let [s13, s14] = invert::figures(dir, &r.inverse)?;
+    let o = &r.inverse_options;
+    rep.heading(2, "3. Inverse analysis (Table 8, Figures 13–14)");
+    rep.paragraph(format!(
+        "For each measured spread (Section 4.1) and the stoppage time 0.35 s (the middle of \
+         Table 5's 0.3–0.4 s), τy is found on the spread (start: Roussel–Coussot thin-layer \
+         inversion) and η on the stoppage time along the spread-matching curve; tolerances \
+         {} % spread and {} s stoppage time. Ranges: τy for spread ± {} mm, η for stoppage \
+         time ± {} s (linearised from the last forward runs). Every forward run is in \
+         `forward_runs.csv`; the table in `table8.csv`.",
+        o.spread_tol_rel * 100.0,
+        o.stop_tol_s,
+        o.spread_scatter_m * 1e3,
+        o.stop_scatter_s
+    ));
+    let ir = &r.inverse_runs;
+    rep.table(inverse_table(r))
         .figure(&s13, "Fig. 13: yield stress vs age, inverse analysis vs the paper's Table 8 (error bars: spread ± scatter)")
         .figure(&s14, "Fig. 14: plastic viscosity vs age, inverse analysis vs Table 8 (error bars: stoppage time ± 0.05 s)");
     rep.note(format!(
-        "{total_runs} forward runs for the inversion, {sims} simulated in this call, {} from the cache.",
-        total_runs - sims
+        "{} forward runs for the inversion, {} simulated in this call, {} from the cache.",
+        ir.forward_runs, ir.simulations, ir.cache_hits
     ));
     rep.note(format!(
-        "`within 1 %` = no: the two-line spread of the {l0_mm} mm model moves in steps of about \
+        "`within 1 %` = no: the two-line spread of the {} mm model moves in steps of about \
          one particle, and the target lies between two steps; the closest run is kept (its \
          residual is in summary.json). `insensitive`: multiplying η by 4 or dividing it by 4 \
          (with τy re-matched to the spread) moved the stoppage time by less than 0.01 s; η then \
-         stays at its start value 0.3 Pa·s and is not a result."
+         stays at its start value 0.3 Pa·s and is not a result.",
+        ir.particle_size_mm
     ));
     rep.note(
         "Differs from the paper: our early-age yield stresses are several times Table 8's \
@@ -463,75 +363,51 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
          loosely in this model: where the status is not `matched`, η is not determined by \
          the data.",
     );
-    summary.insert("inverse".into(), json!(inverse));
-    summary.insert(
-        "inverse_runs".into(),
-        json!({"forward_runs": total_runs, "simulations": sims, "cache_hits": total_runs - sims,
-               "cache_dir": cdir.display().to_string(), "particle_size_mm": l0_mm,
-               "coarse_particle_size_mm": coarse_mm}),
-    );
+    Ok([s13, s14])
+}
 
-    // ---- 4. Fits ----
-    stage(&pb, 870, "ageing fits");
-    rep.heading(2, "4. Ageing fits (Eq. 8, Eq. 9, linear build-up)");
-    let mut fit_t = Table::new([
-        "case",
-        "law",
-        "data",
-        "parameters",
-        "R²",
-        "paper consistency",
-    ])
-    .align([Align::Left; 6]);
-    let mut fits_json = Map::new();
-    let mut wt_json = Map::new();
-    let mut wt_detail = Map::new();
-    let mut fig9 = LineChart::new("Fig. 9: flow spread vs age")
-        .axes("age (min)", "spread (mm)")
-        .reference_line(DEFAULT_THRESHOLD_MM, "180 mm workability limit");
-    for c in &cases {
-        let e8p = p
-            .eq8_flow_decay_fit
-            .iter()
-            .find(|(k, _)| k.as_str() == c.as_str())
-            .map(|(_, v)| *v)
-            .context("no Eq. 8 fit")?;
-        let e9p = p
-            .eq9_kww_fit
-            .iter()
-            .find(|(k, _)| k.as_str() == c.as_str())
-            .map(|(_, v)| *v)
-            .context("no Eq. 9 fit")?;
-        let inv = p.rheology_inverse_for(c).context("no Table 8 row")?;
-        let mut flow: Vec<(f64, f64)> = p
-            .flow_measurements_for(c)
-            .map(|m| (m.age_min, m.spread_mm))
-            .collect();
-        flow.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let ages: Vec<f64> = flow.iter().map(|x| x.0).collect();
-        let spreads: Vec<f64> = flow.iter().map(|x| x.1).collect();
-        let cyl = p.flow_model.cylinder_inner_diameter_mm;
-        let (law8, rep8) = FlowDecay::fit(
-            &ages,
-            &spreads,
-            &FlowDecayFitSpec {
-                f_inf_mm: Param::Fixed(cyl),
-                b: Param::Fixed(e8p.b),
-                ..Default::default()
-            },
-        )?;
-        let pc = paper_consistency(p, c)?;
-        fit_t = fit_t.row([
-            c.clone(),
-            "Eq. 8 flow decay".into(),
-            "measured spreads".into(),
+/// The fit-table rows of one case.
+fn fit_rows(c: &str, f: &slurry::study::reproduce::ReproduceFits) -> Vec<[String; 6]> {
+    let rf = &f.recipe;
+    let (law8, pc) = (&rf.eq8.law, &rf.consistency);
+    let (k9, l8) = (&rf.eq9.law.law, &rf.linear.law);
+    let tau_min = rf.eq9_paper.tau_min;
+    let kww = |k: &slurry::ageing::Kww| {
+        format!(
+            "τy0 = {} Pa, Δτy = {} Pa, τ = {tau_min} min (fixed), β = {}",
+            f2(k.tau_y0_pa),
+            f2(k.delta_tau_y_pa),
+            f3(k.beta)
+        )
+    };
+    let lin = |l: &slurry::ageing::LinearBuildUp| {
+        format!(
+            "τy0 = {} Pa, A_thix = {} Pa/min",
+            f2(l.tau_y0_pa),
+            f3(l.a_thix_pa_per_s * 60.0)
+        )
+    };
+    let checks9: Vec<String> = pc
+        .eq9
+        .checks
+        .iter()
+        .map(|x| format!("τy({}) = {} Pa vs {} in Table 8", x.age_min, f1(x.predicted), x.paper))
+        .collect();
+    let row = |law: &str, data: &str, params: String, r2: f64, cons: String| {
+        [c.to_string(), law.into(), data.into(), params, f3(r2), cons]
+    };
+    let mut rows = vec![
+        row(
+            "Eq. 8 flow decay",
+            "measured spreads",
             format!(
-                "F0 = {} mm, α = {:.3e} 1/min^b, b = {} (fixed), F∞ = {cyl} mm (fixed)",
+                "F0 = {} mm, α = {:.3e} 1/min^b, b = {} (fixed), F∞ = {} mm (fixed)",
                 f1(law8.f0_mm),
                 law8.alpha,
-                law8.b
+                law8.b,
+                rf.cylinder_mm
             ),
-            f3(rep8.r_squared),
+            rf.eq8.report.r_squared,
             format!(
                 "paper's α = {}, b = {} through F(0) = {} and F({}) = {} needs F∞ = {} mm{}",
                 pc.eq8.alpha,
@@ -546,184 +422,86 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
                     " (below the cylinder: impossible)"
                 }
             ),
-        ]);
-        // Eq. 9 and linear on Table 8.
-        let ages_s: Vec<f64> = inv.age_min.iter().map(|m| m * 60.0).collect();
-        let (k9, r9) = Kww::fit(
-            &ages_s,
-            &inv.yield_stress_pa,
-            &KwwFitSpec {
-                tau_s: Param::Fixed(e9p.tau_min * 60.0),
-                ..Default::default()
-            },
-        )?;
-        let checks9: Vec<String> = pc
-            .eq9
-            .checks
-            .iter()
-            .map(|x| {
-                format!(
-                    "τy({}) = {} Pa vs {} in Table 8",
-                    x.age_min,
-                    f1(x.predicted),
-                    x.paper
-                )
-            })
-            .collect();
-        fit_t = fit_t.row([
-            c.clone(),
-            "Eq. 9 KWW".into(),
-            "Table 8 τy".into(),
-            format!(
-                "τy0 = {} Pa, Δτy = {} Pa, τ = {} min (fixed), β = {}",
-                f2(k9.tau_y0_pa),
-                f2(k9.delta_tau_y_pa),
-                e9p.tau_min,
-                f3(k9.beta)
-            ),
-            f3(r9.r_squared),
+        ),
+        row(
+            "Eq. 9 KWW",
+            "Table 8 τy",
+            kww(k9),
+            rf.eq9.report.r_squared,
             format!(
                 "paper's τ = {} min, β = {} through the end points: {}",
                 pc.eq9.tau_min,
                 pc.eq9.beta,
                 checks9.join("; ")
             ),
-        ]);
-        let (l8, rl8) =
-            LinearBuildUp::fit(&ages_s, &inv.yield_stress_pa, &LinearFitSpec::default())?;
-        fit_t = fit_t.row([
-            c.clone(),
-            "linear build-up".into(),
-            "Table 8 τy".into(),
-            format!(
-                "τy0 = {} Pa, A_thix = {} Pa/min",
-                f2(l8.tau_y0_pa),
-                f3(l8.a_thix_pa_per_s * 60.0)
-            ),
-            f3(rl8.r_squared),
-            "–".into(),
-        ]);
-        // Linear (and Eq. 9 with ≥ 3 ages) on our inverted τy.
-        let ours: Vec<(f64, f64)> = targets
-            .iter()
-            .zip(&outs)
-            .filter(|(t, _)| &t.case == c)
-            .filter_map(|(t, o)| {
-                o.as_ref()
-                    .ok()
-                    .map(|r| (t.age_min * 60.0, r.yield_stress_pa))
-            })
-            .collect();
-        let mut ours_json = json!(null);
-        if ours.len() >= 2 {
-            let (xa, ya): (Vec<f64>, Vec<f64>) = ours.iter().copied().unzip();
-            let (lo, rlo) = LinearBuildUp::fit(&xa, &ya, &LinearFitSpec::default())?;
-            fit_t = fit_t.row([
-                c.clone(),
-                "linear build-up".into(),
-                "our inverted τy".into(),
-                format!(
-                    "τy0 = {} Pa, A_thix = {} Pa/min",
-                    f2(lo.tau_y0_pa),
-                    f3(lo.a_thix_pa_per_s * 60.0)
-                ),
-                f3(rlo.r_squared),
-                "–".into(),
-            ]);
-            let mut k_ours = json!(null);
-            if ours.len() >= 3 {
-                if let Ok((ko, rko)) = Kww::fit(
-                    &xa,
-                    &ya,
-                    &KwwFitSpec {
-                        tau_s: Param::Fixed(e9p.tau_min * 60.0),
-                        ..Default::default()
-                    },
-                ) {
-                    fit_t = fit_t.row([
-                        c.clone(),
-                        "Eq. 9 KWW".into(),
-                        "our inverted τy".into(),
-                        format!(
-                            "τy0 = {} Pa, Δτy = {} Pa, τ = {} min (fixed), β = {}",
-                            f2(ko.tau_y0_pa),
-                            f2(ko.delta_tau_y_pa),
-                            e9p.tau_min,
-                            f3(ko.beta)
-                        ),
-                        f3(rko.r_squared),
-                        "–".into(),
-                    ]);
-                    k_ours = json!({"tau_y0_pa": ko.tau_y0_pa, "delta_tau_y_pa": ko.delta_tau_y_pa,
-                        "tau_min": ko.tau_s / 60.0, "beta": ko.beta, "r_squared": rko.r_squared});
-                }
-            }
-            ours_json = json!({
-                "linear_buildup": {"tau_y0_pa": lo.tau_y0_pa, "a_thix_pa_per_min": lo.a_thix_pa_per_s * 60.0, "r_squared": rlo.r_squared},
-                "eq9": k_ours,
-            });
+        ),
+        row("linear build-up", "Table 8 τy", lin(l8), rf.linear.report.r_squared, "–".into()),
+    ];
+    if let Some(inv) = &f.inverted {
+        let (lo, rlo) = (&inv.linear.law, &inv.linear.report);
+        rows.push(row("linear build-up", "our inverted τy", lin(lo), rlo.r_squared, "–".into()));
+        if let Some(k) = &inv.eq9 {
+            rows.push(row("Eq. 9 KWW", "our inverted τy", kww(&k.law), k.report.r_squared, "–".into()));
         }
-        fits_json.insert(
-            c.clone(),
-            json!({
-                "eq8": {"f0_mm": law8.f0_mm, "alpha": law8.alpha, "b": law8.b, "f_inf_mm": law8.f_inf_mm,
-                        "r_squared": rep8.r_squared, "dof": rep8.dof, "fixed": rep8.fixed},
-                "eq9_table8": {"tau_y0_pa": k9.tau_y0_pa, "delta_tau_y_pa": k9.delta_tau_y_pa,
-                        "tau_min": k9.tau_s / 60.0, "beta": k9.beta, "r_squared": r9.r_squared},
-                "linear_buildup_table8": {"tau_y0_pa": l8.tau_y0_pa, "a_thix_pa_per_min": l8.a_thix_pa_per_s * 60.0,
-                        "r_squared": rl8.r_squared},
-                "inverted": ours_json,
-                "paper_consistency": {
-                    "eq8_implied_f_inf_mm": pc.eq8.implied_f_inf_mm,
-                    "eq8_f_inf_at_least_cylinder": pc.eq8.f_inf_at_least_cylinder,
-                    "eq9_implied_delta_tau_y_pa": pc.eq9.implied_delta_tau_y_pa,
-                    "eq9_checks": pc.eq9.checks.iter().map(|x| json!({"age_min": x.age_min, "predicted_pa": x.predicted, "table8_pa": x.paper})).collect::<Vec<_>>(),
-                },
-            }),
-        );
-        // Working time.
-        let wopts = WorkingTimeOptions::default();
-        let w8 = working_time(|t| law8.spread_mm(t), &wopts);
-        let wm =
-            SpreadCurve::new(ages.clone(), spreads.clone())?.working_time(DEFAULT_THRESHOLD_MM);
-        // At the site temperature the rheology ages on equivalent age: the working time is
-        // the real age at which the equivalent age reaches the 20 °C working time.
-        let w_site = w8
-            .as_ref()
-            .ok()
-            .map(|w| slurry::temperature::working_time_at_min(w.age_min, &site_clock));
-        wt_json.insert(c.clone(), json!(w_site));
-        wt_detail.insert(
-            c.clone(),
-            json!({
-                "eq8_fit_min": w8.as_ref().ok().map(|w| w.age_min),
-                "at_site_temperature_min": w_site,
-                "site_temperature_c": site_temperature_c,
-                "eq8_fit_reason": w8.as_ref().err().map(|e| e.to_string()),
-                "measured_piecewise_linear_min": wm.as_ref().ok().map(|w| w.age_min),
-                "measured_reason": wm.as_ref().err().map(|e| e.to_string()),
-            }),
-        );
-        // Fig. 9 series.
+    }
+    rows
+}
+
+/// Fig. 9: measured spreads, the Eq. 8 fit and the MPS spread with Table 8.
+fn fig9(dir: &Path, r: &ReproduceResult) -> Result<String> {
+    let mut fig = LineChart::new("Fig. 9: flow spread vs age")
+        .axes("age (min)", "spread (mm)")
+        .reference_line(DEFAULT_THRESHOLD_MM, "180 mm workability limit");
+    for c in &r.cases {
+        let rf = &r.fits[c].recipe;
+        let law8 = &rf.eq8.law;
+        let flow: Vec<(f64, f64)> = rf
+            .flow_age_min
+            .iter()
+            .copied()
+            .zip(rf.flow_spread_mm.iter().copied())
+            .collect();
         let curve: Vec<(f64, f64)> = (0..=60)
             .map(|k| (k as f64 * 1.5, law8.spread_mm(k as f64 * 1.5)))
             .collect();
-        fig9 = fig9
-            .series(Series::markers(format!("{c} measured"), flow.clone()))
-            .series(Series::line(format!("{c} Eq. 8 fit"), curve));
-        let sim8: Vec<(f64, f64)> = fw_items
+        let sim8: Vec<(f64, f64)> = r
+            .forward_table8
             .iter()
-            .zip(&fw)
-            .filter(|((cc, ..), _)| cc == c)
-            .filter_map(|((_, age, ..), r)| r.as_ref().ok().map(|(f, _)| (*age, f.spread_m * 1e3)))
+            .filter(|w| &w.case == c)
+            .filter_map(|w| w.run.as_ref().ok().map(|(f, _)| (w.age_min, f.spread_m * 1e3)))
             .collect();
-        fig9 = fig9.series(Series::new(
-            format!("{c} MPS with Table 8"),
-            sim8,
-            SeriesStyle::LineMarkers,
-        ));
+        fig = fig
+            .series(Series::markers(format!("{c} measured"), flow))
+            .series(Series::line(format!("{c} Eq. 8 fit"), curve))
+            .series(Series::new(
+                format!("{c} MPS with Table 8"),
+                sim8,
+                SeriesStyle::LineMarkers,
+            ));
     }
-    rep.table(fit_t);
+    let s9 = "figures/fig09_spread_vs_age";
+    fig.x_range(0.0, 90.0).render(dir.join(s9))?;
+    Ok(s9.to_string())
+}
+
+fn fits_section(rep: &mut Report, dir: &Path, r: &ReproduceResult) -> Result<String> {
+    rep.heading(2, "4. Ageing fits (Eq. 8, Eq. 9, linear build-up)");
+    let mut t = Table::new([
+        "case",
+        "law",
+        "data",
+        "parameters",
+        "R²",
+        "paper consistency",
+    ])
+    .align([Align::Left; 6]);
+    for c in &r.cases {
+        for row in fit_rows(c, &r.fits[c]) {
+            t = t.row(row);
+        }
+    }
+    rep.table(t);
+    let p = paper();
     rep.note(format!(
         "Differs from the paper: its published Eq. 8 and Eq. 9 constants do not reproduce its \
          own data ({}; {}). Our fits fix what the two or three points per case cannot \
@@ -731,17 +509,17 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         p.inconsistencies.get("eq8").map_or("", |s| s.as_str()),
         p.inconsistencies.get("eq9").map_or("", |s| s.as_str())
     ));
-    let s9 = "figures/fig09_spread_vs_age";
-    fig9.x_range(0.0, 90.0).render(dir.join(s9))?;
+    let s9 = fig9(dir, r)?;
     rep.figure(
-        s9,
+        &s9,
         "Fig. 9: measured spread, Eq. 8 fit and the MPS spread with Table 8's parameters",
     );
-    summary.insert("fits".into(), Value::Object(fits_json));
+    Ok(s9)
+}
 
-    // ---- 5. Working time ----
+fn working_time_section(rep: &mut Report, r: &ReproduceResult) {
     rep.heading(2, "5. Working time (spread ≥ 180 mm)");
-    let mut wt_t = Table::new([
+    let mut t = Table::new([
         "case",
         "Eq. 8 fit min (20 °C)",
         "at site temperature min",
@@ -755,13 +533,13 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         Align::Right,
         Align::Left,
     ]);
-    for c in &cases {
-        let d = &wt_detail[c];
-        wt_t = wt_t.row([
+    for c in &r.cases {
+        let d = &r.working_time[c];
+        t = t.row([
             c.clone(),
-            opt(d["eq8_fit_min"].as_f64(), f1),
-            opt(d["at_site_temperature_min"].as_f64(), f1),
-            opt(d["measured_piecewise_linear_min"].as_f64(), f1),
+            opt(d.eq8_fit_min, f1),
+            opt(d.at_site_temperature_min, f1),
+            opt(d.measured_piecewise_linear_min, f1),
             if c == "Case-2" {
                 "about 50 min".into()
             } else {
@@ -769,20 +547,106 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
             },
         ]);
     }
-    rep.table(wt_t).note(
+    rep.table(t).note(
         "Case-2's 50 min point (180 mm) is the paper's own working-time statement turned into a \
          data point, so its working time is partly built in. A dash: the spread stays above \
          180 mm within the data (measured) or the search horizon (24 h, fit).",
     );
-    summary.insert("working_time_min".into(), Value::Object(wt_json));
-    summary.insert("site_temperature_c".into(), json!(site_temperature_c));
-    summary.insert("working_time".into(), Value::Object(wt_detail));
+}
 
-    // ---- 6. Bleeding ----
-    stage(&pb, 900, "bleeding (1-D and MPS models)");
+/// One row of the bleeding table.
+fn bleed_row(b: &BleedRow) -> [String; 6] {
+    let p7 = opt(b.paper_table7_percent, f2);
+    let meas = paper().bleeding_measurement(&b.case);
+    let meas_pm = meas.map_or("–".into(), |m| {
+        format!("{} ± {}", m.bleeding_rate_percent, m.std_percent)
+    });
+    let (c, h) = (b.case.clone(), b.viscosity.to_string());
+    match (&b.outcome, b.model) {
+        (BleedOutcome::OneD(x), _) => [c, h, "1-D (Kynch)".into(), f2(x.bleeding_rate_percent), meas_pm, p7],
+        (BleedOutcome::Mps(x), _) => [
+            c,
+            h,
+            format!(
+                "MPS 2-D, {} mm (deficit estimate {:.2} %)",
+                x.particle_size_mm, x.deficit_estimate_percent
+            ),
+            f2(x.bleeding_rate_percent),
+            meas_pm,
+            p7,
+        ],
+        (BleedOutcome::Failed { error, .. }, "1d") => [
+            c,
+            h,
+            "1-D (Kynch)".into(),
+            format!("not available in this build: {error}"),
+            meas.map_or("–".into(), |m| format!("{}", m.bleeding_rate_percent)),
+            p7,
+        ],
+        (BleedOutcome::Failed { error, .. }, _) => {
+            [c, h, "MPS 2-D".into(), format!("failed: {error}"), "".into(), p7]
+        }
+    }
+}
+
+/// Fig. 11 of one MPS bleeding row: (stem, what).
+fn fig11(dir: &Path, b: &BleedRow) -> Result<Option<(String, String)>> {
+    let BleedOutcome::Mps(x) = &b.outcome else {
+        return Ok(None);
+    };
+    let (c, h) = (&b.case, b.viscosity);
+    let [water, cement, bentonite] = x.particles.clone();
+    let stem = format!("figures/fig11_bleeding_particles_{}_{h}", c.to_lowercase());
+    ScatterMap::new(format!(
+        "Fig. 11: {c}, {h} viscosity, particles after 24 h (MPS 2-D, {} mm)",
+        x.particle_size_mm
+    ))
+    .axes("x (mm)", "height (mm)")
+    .category("water", water)
+    .category("cement", cement)
+    .category("bentonite", bentonite)
+    .render(dir.join(&stem))?;
+    Ok(Some((stem, format!("{c}, {h} viscosity"))))
+}
+
+/// The rows that differ from Table 7 by more than 1 percentage point.
+fn far_from_table7(rows: &[BleedRow]) -> Vec<String> {
+    rows.iter()
+        .filter_map(|b| {
+            let (o, p7) = (b.bleeding_rate_percent()?, b.paper_table7_percent?);
+            ((o - p7).abs() > 1.0)
+                .then(|| format!("{} {} {:.2} % vs {:.2} %", b.case, b.viscosity, o, p7))
+        })
+        .collect()
+}
+
+/// Fig. 12: the 1-D water-fraction profiles, if every 1-D run succeeded.
+fn fig12(dir: &Path, rows: &[BleedRow]) -> Result<Option<String>> {
+    let mut fig =
+        LineChart::new("Fig. 12: water volume fraction over the height after 24 h (1-D model)")
+            .axes("water volume fraction (–)", "height (mm)");
+    for b in rows.iter().filter(|b| b.model == "1d") {
+        match &b.outcome {
+            BleedOutcome::OneD(x) => {
+                let name = format!("{} {}", b.case, b.viscosity);
+                fig = fig.series(Series::line(name, x.profile.clone()));
+            }
+            _ => return Ok(None),
+        }
+    }
+    let s12 = "figures/fig12_water_fraction_profile";
+    fig.render(dir.join(s12))?;
+    Ok(Some(s12.to_string()))
+}
+
+/// The bleeding section; returns the Fig. 12 stem (if drawn) and the Fig. 11 stems.
+fn bleeding_section(
+    rep: &mut Report,
+    dir: &Path,
+    r: &ReproduceResult,
+) -> Result<(Option<String>, Vec<String>)> {
     rep.heading(2, "6. Bleeding (Tables 6 and 7)");
-    let mut bl_json = Vec::new();
-    let mut bl_t = Table::new([
+    let mut t = Table::new([
         "case",
         "viscosity",
         "model",
@@ -798,167 +662,13 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         Align::Right,
         Align::Right,
     ]);
-    let mut fig12 =
-        LineChart::new("Fig. 12: water volume fraction over the height after 24 h (1-D model)")
-            .axes("water volume fraction (–)", "height (mm)");
-    let mut bleed_ok = true;
-    let mut fig11: Vec<(String, String)> = Vec::new();
-    for c in &cases {
-        let meas = p.bleeding_measurement(c);
-        let sim = p.bleeding_simulated.iter().find(|s| &s.case == c);
-        for h in [ViscosityHistory::TimeDependent, ViscosityHistory::Constant] {
-            let paper7 = sim.map(|s| match h {
-                ViscosityHistory::TimeDependent => s.time_dependent_percent,
-                ViscosityHistory::Constant => s.constant_viscosity_percent,
-            });
-            let r = Bleed1dParams::for_case(c).and_then(|prm| {
-                paper_source(c, h).and_then(|src| bleed1d::run(&prm, src.as_ref()))
-            });
-            match r {
-                Ok(r) => {
-                    bl_t = bl_t.row([
-                        c.clone(),
-                        h.name().into(),
-                        "1-D (Kynch)".into(),
-                        f2(r.bleeding_rate_percent),
-                        meas.map_or("–".into(), |m| {
-                            format!("{} ± {}", m.bleeding_rate_percent, m.std_percent)
-                        }),
-                        opt(paper7, f2),
-                    ]);
-                    bl_json.push(json!({
-                        "case": c, "viscosity": h.name(), "model": "1d",
-                        "bleeding_rate_percent": r.bleeding_rate_percent,
-                        "measured_percent": meas.map(|m| m.bleeding_rate_percent),
-                        "measured_std_percent": meas.map(|m| m.std_percent),
-                        "paper_table7_percent": paper7,
-                        "cement_bottom_vs_top_percent": r.cement_bottom_vs_top_percent,
-                        "readings_h_percent": r.readings,
-                    }));
-                    let prof: Vec<(f64, f64)> = r
-                        .profile
-                        .iter()
-                        .map(|x| (x.water, x.height_m * 1e3))
-                        .collect();
-                    fig12 = fig12.series(Series::line(format!("{c} {}", h.name()), prof));
-                }
-                Err(e) => {
-                    bleed_ok = false;
-                    bl_t = bl_t.row([
-                        c.clone(),
-                        h.name().into(),
-                        "1-D (Kynch)".into(),
-                        format!("not available in this build: {e}"),
-                        meas.map_or("–".into(), |m| format!("{}", m.bleeding_rate_percent)),
-                        opt(paper7, f2),
-                    ]);
-                    bl_json.push(json!({
-                        "case": c, "viscosity": h.name(), "model": "1d",
-                        "bleeding_rate_percent": null, "error": e.to_string(),
-                        "paper_table7_percent": paper7,
-                    }));
-                }
-            }
-            // MPS bleeding model (2-D cross-section), no calibration of its own.
-            let bl0 = if paper_fidelity { 1e-3 } else { 2.5e-3 };
-            let mps = BleedTestConfig::for_case(c, h, DensityChoice::Table4).and_then(|cfg| {
-                let prm = SolverParams {
-                    spacing: bl0,
-                    ..Default::default()
-                };
-                run_bleed::<2>(&cfg, &prm, &BleedRunOptions::default(), &mut |_, _| {})
-            });
-            match mps {
-                Ok((o, bsim)) => {
-                    // Fig. 11: particle distribution after 24 h, by phase.
-                    let p = &bsim.particles;
-                    let mut by_phase: [Vec<(f64, f64)>; 3] = Default::default();
-                    for i in 0..p.len() {
-                        if p.kind[i] == Kind::Fluid && (p.phase[i] as usize) < 3 {
-                            by_phase[p.phase[i] as usize]
-                                .push((p.pos[i][0] * 1e3, p.pos[i][1] * 1e3));
-                        }
-                    }
-                    let [water, cement, bentonite] = by_phase;
-                    let stem = format!(
-                        "figures/fig11_bleeding_particles_{}_{}",
-                        c.to_lowercase(),
-                        h.name()
-                    );
-                    ScatterMap::new(format!(
-                        "Fig. 11: {c}, {} viscosity, particles after 24 h (MPS 2-D, {} mm)",
-                        h.name(),
-                        bl0 * 1e3
-                    ))
-                    .axes("x (mm)", "height (mm)")
-                    .category("water", water)
-                    .category("cement", cement)
-                    .category("bentonite", bentonite)
-                    .render(dir.join(&stem))?;
-                    fig11.push((stem, format!("{c}, {} viscosity", h.name())));
-                    let br = o.result.bleeding_percent;
-                    bl_t = bl_t.row([
-                        c.clone(),
-                        h.name().into(),
-                        format!(
-                            "MPS 2-D, {} mm (deficit estimate {:.2} %)",
-                            bl0 * 1e3,
-                            o.result.deficit_percent
-                        ),
-                        f2(br),
-                        meas.map_or("–".into(), |m| {
-                            format!("{} ± {}", m.bleeding_rate_percent, m.std_percent)
-                        }),
-                        opt(paper7, f2),
-                    ]);
-                    bl_json.push(json!({
-                        "case": c, "viscosity": h.name(), "model": "mps",
-                        "bleeding_rate_percent": br,
-                        "particle_size_mm": bl0 * 1e3,
-                        "measured_percent": meas.map(|m| m.bleeding_rate_percent),
-                        "paper_table7_percent": paper7,
-                        "deficit_estimate_percent": o.result.deficit_percent,
-                        "wall_time_s": o.stats.wall_time_s,
-                        "status": "cross-checked against its 1-D twin (docs/bleeding-mps.md); calibrated only through the twin's Case-1 time-dependent constant",
-                    }));
-                }
-                Err(e) => {
-                    bl_t = bl_t.row([
-                        c.clone(),
-                        h.name().into(),
-                        "MPS 2-D".into(),
-                        format!("failed: {e}"),
-                        "".into(),
-                        opt(paper7, f2),
-                    ]);
-                    bl_json.push(json!({
-                        "case": c, "viscosity": h.name(), "model": "mps",
-                        "bleeding_rate_percent": null, "error": e.to_string(),
-                        "paper_table7_percent": paper7,
-                    }));
-                }
-            }
-        }
+    let mut figs11 = Vec::new();
+    for b in &r.bleeding {
+        t = t.row(bleed_row(b));
+        figs11.extend(fig11(dir, b)?);
     }
-    rep.table(bl_t);
-    let far: Vec<String> = bl_json
-        .iter()
-        .filter_map(|b| {
-            let (o, p7) = (
-                b["bleeding_rate_percent"].as_f64()?,
-                b["paper_table7_percent"].as_f64()?,
-            );
-            ((o - p7).abs() > 1.0).then(|| {
-                format!(
-                    "{} {} {:.2} % vs {:.2} %",
-                    b["case"].as_str().unwrap_or(""),
-                    b["viscosity"].as_str().unwrap_or(""),
-                    o,
-                    p7
-                )
-            })
-        })
-        .collect();
+    rep.table(t);
+    let far = far_from_table7(&r.bleeding);
     if !far.is_empty() {
         rep.note(format!(
             "Differs from the paper by more than 1 percentage point (our models vs Table 7): \
@@ -969,15 +679,9 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
             far.join("; ")
         ));
     }
-    let mut bleed_fig: Option<&str> = None;
-    if bleed_ok {
-        let s12 = "figures/fig12_water_fraction_profile";
-        fig12.render(dir.join(s12))?;
-        rep.figure(
-            s12,
-            "Fig. 12: vertical water fraction after 24 h, 1-D model",
-        );
-        bleed_fig = Some(s12);
+    let s12 = fig12(dir, &r.bleeding)?;
+    if let Some(s) = &s12 {
+        rep.figure(s, "Fig. 12: vertical water fraction after 24 h, 1-D model");
     }
     rep.note(
         "The 1-D (Kynch) model's one free constant (the effective settling diameter) is \
@@ -989,7 +693,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
          twin within one row (docs/bleeding-mps.md). Its clear-water reading is quantised by \
          the row height (1.25 % of the specimen at the quick 2.5 mm, 0.5 % at 1 mm).",
     );
-    for (stem, what) in &fig11 {
+    for (stem, what) in &figs11 {
         rep.figure(
             stem,
             format!(
@@ -998,216 +702,72 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
             ),
         );
     }
-    summary.insert(
-        "bleeding_figures".into(),
-        json!(fig11.iter().map(|(s, _)| s).collect::<Vec<_>>()),
-    );
-    summary.insert("bleeding".into(), json!(bl_json));
+    Ok((s12, figs11.into_iter().map(|(s, _)| s).collect()))
+}
 
-    // ---- 7. Flow snapshot (Fig. 10) ----
-    stage(&pb, 930, "flow snapshot");
-    rep.heading(2, "7. Flow snapshot (Fig. 10)");
-    let snap_case = "Case-1";
-    let snap = targets
+/// Draw the Fig. 10 snapshots (radius vs height, flowing vs immobile) as
+/// `dir/figures/fig10_flow_snapshot_*`; returns (stem, time s) of each.
+fn draw_snapshot(dir: &Path, s: &Snapshot) -> Result<Vec<(String, f64)>> {
+    let stem = "figures/fig10_flow_snapshot";
+    let rmax = s
+        .snapshots
         .iter()
-        .zip(&outs)
-        .find(|(t, o)| t.case == snap_case && t.age_min == 0.0 && o.is_ok())
-        .and_then(|(_, o)| o.as_ref().ok())
-        .map(|r| (r.yield_stress_pa, r.plastic_viscosity_pa_s));
-    let (sty, seta, src) = match snap {
-        Some((a, b)) => (a, b, "inverted"),
-        None => (1.8, 0.09, "Table 8"),
-    };
-    let s10 = "figures/fig10_flow_snapshot";
-    let mut fig_stems: Vec<String> = vec![s9.to_string(), s13.clone(), s14.clone()];
-    match snapshot(dir, s10, snap_case, sty, seta, l0_mm * 1e-3) {
-        Ok((stems, v)) => {
-            for (st, t) in &stems {
-                rep.figure(
-                    st,
-                    format!(
-                        "Fig. 10: {snap_case} at 0 min ({src} τy = {sty} Pa, η = {seta} Pa·s), t = {t:.2} s: \
-                         radius vs height of every fluid particle of the quarter model; flowing: \
-                         shear rate above γ̇c = 0.05 1/s"
-                    ),
-                );
-                fig_stems.push(st.clone());
-            }
-            rep.note(
-                "A bi-viscosity fluid never stops exactly: its unyielded regions creep at about \
-                 τy/μy, so the flowing/immobile split by γ̇c is a snapshot, not a stop test. The \
-                 stoppage time is defined on the front speed instead (below 10 mm/s for 0.2 s).",
-            );
-            summary.insert("snapshot".into(), v);
-        }
-        Err(e) => {
-            rep.warning(format!("Fig. 10 could not be produced: {e:#}"));
-        }
-    }
-
-    // ---- Finish ----
-    stage(&pb, 980, "report");
-    let wall = t0.elapsed().as_secs_f64();
-    rep.heading(2, "Run");
-    rep.paragraph(format!(
-        "Wall time {wall:.0} s on this machine ({} forward simulations run, the rest from the \
-         cache in `{}`).",
-        count.load(std::sync::atomic::Ordering::SeqCst),
-        cdir.display()
-    ));
-    if let Some(s12) = bleed_fig {
-        fig_stems.push(s12.to_string());
-    }
-    summary.insert("wall_time_s".into(), json!(wall));
-    summary.insert(
-        "fidelity".into(),
-        json!(if paper_fidelity { "paper" } else { "quick" }),
-    );
-    summary.insert("particle_size_mm".into(), json!(l0_mm));
-    summary.insert(
-        "simulations".into(),
-        json!(count.load(std::sync::atomic::Ordering::SeqCst)),
-    );
-    summary.insert("figures".into(), json!(fig_stems));
-    rep.write(dir)?;
-    write_summary(Some(dir), &Value::Object(summary))?;
-    pb.finish_and_clear();
-    println!(
-        "reproduce: wrote {}/report.md, report.html, summary.json and figures/ in {wall:.0} s",
-        dir.display()
-    );
-    Ok(())
-}
-
-/// Particles of one snapshot: (radius mm, height mm) flowing and immobile.
-type Shot = (f64, Vec<(f64, f64)>, Vec<(f64, f64)>);
-
-/// The flow probe plus snapshots of the fluid particles at given times.
-struct SnapProbe {
-    inner: FlowProbe,
-    times_s: Vec<f64>,
-    critical_shear_rate: f64,
-    shots: Vec<Shot>,
-}
-
-impl SnapProbe {
-    fn take(&mut self, sim: &mps_core::Simulation<3>) {
-        let p = &sim.particles;
-        let (mut flowing, mut immobile) = (Vec::new(), Vec::new());
-        for i in 0..p.len() {
-            if p.kind[i] != Kind::Fluid {
-                continue;
-            }
-            let x = p.pos[i];
-            let pt = ((x[0] * x[0] + x[1] * x[1]).sqrt() * 1e3, x[2] * 1e3);
-            if p.shear_rate[i] > self.critical_shear_rate {
-                flowing.push(pt);
-            } else {
-                immobile.push(pt);
-            }
-        }
-        self.shots.push((sim.time_s, flowing, immobile));
-    }
-}
-
-impl mps_core::runner::Probe<3> for SnapProbe {
-    fn start(&mut self, sim: &mps_core::Simulation<3>) {
-        self.inner.start(sim);
-    }
-    fn record(&mut self, sim: &mps_core::Simulation<3>, info: &mps_core::step_info::StepInfo) {
-        self.inner.record(sim, info);
-        if self.shots.len() < self.times_s.len() && sim.time_s >= self.times_s[self.shots.len()] {
-            self.take(sim);
-        }
-    }
-    fn finished(&self, sim: &mps_core::Simulation<3>) -> bool {
-        self.inner.finished(sim)
-    }
-    fn progress(&self, sim: &mps_core::Simulation<3>) -> f64 {
-        self.inner.progress(sim)
-    }
-    fn save(&self) -> Value {
-        mps_core::runner::Probe::<3>::save(&self.inner)
-    }
-    fn load(&mut self, v: &Value) -> std::result::Result<(), String> {
-        mps_core::runner::Probe::<3>::load(&mut self.inner, v)
-    }
-}
-
-/// Run one flow test and draw its particles (radius vs height, flowing vs immobile) at
-/// 0.2 s (spreading) and in the final state as `dir/stem_*.png|svg`; returns the stems
-/// and the run's numbers.
-fn snapshot(
-    dir: &Path,
-    stem: &str,
-    case: &str,
-    ty: f64,
-    eta: f64,
-    l0: f64,
-) -> Result<(Vec<(String, f64)>, Value)> {
-    let mut cfg = case_config(case);
-    cfg.rheology.yield_stress_pa = ty;
-    cfg.rheology.plastic_viscosity_pa_s = eta;
-    let gc = cfg.rheology.critical_shear_rate_per_s;
-    let solver = SolverParams {
-        spacing: l0,
-        ..Default::default()
-    };
-    let mut last = None;
-    for attempt in 0..2 {
-        let (mut sim, setup) = build::<3>(&cfg, &solver)?;
-        let mut probe = SnapProbe {
-            inner: FlowProbe::new(&setup, cfg.stop, gc),
-            times_s: vec![0.2],
-            critical_shear_rate: gc,
-            shots: Vec::new(),
-        };
-        mps_core::runner::run(&mut sim, &mut probe, &RunOptions::default(), &mut |_, _| {})?;
-        if probe.inner.reached_plate_edge && attempt == 0 {
-            cfg.plate_radius_m = Some(1.6 * setup.plate_radius_m);
-            continue;
-        }
-        probe.take(&sim);
-        last = Some((sim, probe));
-        break;
-    }
-    let (_sim, probe) = last.context("no run")?;
-    let res = probe.inner.result().context("no samples")?;
-    let rmax = probe
-        .shots
-        .iter()
-        .flat_map(|s| s.1.iter().chain(&s.2).map(|p| p.0))
+        .flat_map(|x| x.flowing.iter().chain(&x.immobile).map(|p| p.0))
         .fold(0.0f64, f64::max);
     let mut stems = Vec::new();
-    let mut shots_json = Vec::new();
-    for (k, (t, flowing, immobile)) in probe.shots.iter().enumerate() {
-        let label = if k + 1 == probe.shots.len() {
+    for (k, shot) in s.snapshots.iter().enumerate() {
+        let label = if k + 1 == s.snapshots.len() {
             "final"
         } else {
             "spreading"
         };
         let st = format!("{stem}_{label}");
-        let (nf, ni) = (flowing.len(), immobile.len());
+        let (t, nf, ni) = (shot.time_s, shot.flowing_particles, shot.immobile_particles);
         ScatterMap::new(format!(
-            "Fig. 10: {case}, {label} state at t = {t:.2} s ({nf} flowing, {ni} immobile particles)"
+            "Fig. 10: {}, {label} state at t = {t:.2} s ({nf} flowing, {ni} immobile particles)",
+            s.case
         ))
         .axes("radius (mm)", "height (mm)")
-        .category("flowing (shear rate > 0.05 1/s)", flowing.clone())
-        .category("immobile", immobile.clone())
+        .category("flowing (shear rate > 0.05 1/s)", shot.flowing.clone())
+        .category("immobile", shot.immobile.clone())
         .point_size(3)
         .bounds((0.0, rmax.max(50.0) + 5.0), (-2.0, 45.0))
         .size(900, 420)
         .render(dir.join(&st))?;
-        stems.push((st, *t));
-        shots_json.push(json!({"time_s": t, "flowing_particles": nf, "immobile_particles": ni}));
+        stems.push((st, t));
     }
-    Ok((
-        stems,
-        json!({
-            "case": case, "yield_stress_pa": ty, "plastic_viscosity_pa_s": eta,
-            "particle_size_mm": l0 * 1e3, "spread_mm": res.spread_m * 1e3,
-            "stop_time_s": res.stop_time_s, "flowing_fraction_end": res.flowing_fraction_end,
-            "snapshots": shots_json,
-        }),
-    ))
+    Ok(stems)
+}
+
+/// The Fig. 10 section; returns the figure stems.
+fn snapshot_section(rep: &mut Report, dir: &Path, r: &ReproduceResult) -> Vec<String> {
+    rep.heading(2, "7. Flow snapshot (Fig. 10)");
+    let drawn = match (&r.snapshot, &r.snapshot_error) {
+        (Some(s), _) => draw_snapshot(dir, s).map(|st| (s, st)),
+        (None, e) => Err(anyhow::anyhow!("{}", e.as_deref().unwrap_or("no run"))),
+    };
+    let (s, stems) = match drawn {
+        Ok(x) => x,
+        Err(e) => {
+            rep.warning(format!("Fig. 10 could not be produced: {e:#}"));
+            return Vec::new();
+        }
+    };
+    for (st, t) in &stems {
+        rep.figure(
+            st,
+            format!(
+                "Fig. 10: {} at 0 min ({} τy = {} Pa, η = {} Pa·s), t = {t:.2} s: \
+                 radius vs height of every fluid particle of the quarter model; flowing: \
+                 shear rate above γ̇c = 0.05 1/s",
+                s.case, s.source, s.yield_stress_pa, s.plastic_viscosity_pa_s
+            ),
+        );
+    }
+    rep.note(
+        "A bi-viscosity fluid never stops exactly: its unyielded regions creep at about \
+         τy/μy, so the flowing/immobile split by γ̇c is a snapshot, not a stop test. The \
+         stoppage time is defined on the front speed instead (below 10 mm/s for 0.2 s).",
+    );
+    stems.into_iter().map(|(s, _)| s).collect()
 }

@@ -8,3 +8,22 @@
 mod progress;
 
 pub use progress::{no_progress, Progress, ProgressEvent};
+
+pub mod inversion;
+mod inversion_csv;
+mod inversion_entry;
+pub mod targets;
+
+pub use inversion::{InversionError, InversionOptions, InversionResult};
+pub use inversion_csv::{forward_runs_csv, table8_csv};
+pub use inversion_entry::InversionEntry;
+
+pub mod fit_summary;
+pub mod fits;
+
+pub use fit_summary::FitResult;
+pub use fits::{CaseFits, FitOptions, FitsError};
+
+pub mod reproduce;
+
+pub use reproduce::{ReproduceError, ReproduceOptions, ReproduceResult};

@@ -79,11 +79,71 @@ pub trait FlowModel: Sync {
     fn particle_size_m(&self) -> f64;
 
     /// Run once with yield stress `tau_y_pa` (Pa) and plastic viscosity `eta_pa_s` (Pa·s).
-    fn run(&self, tau_y_pa: f64, eta_pa_s: f64) -> Result<Forward, String>;
+    fn run(&self, tau_y_pa: f64, eta_pa_s: f64) -> Result<Forward, ForwardError>;
 
     /// The analytic start value of τy (Pa) for a spread `spread_m` (m).
     fn analytic_yield_stress_pa(&self, spread_m: f64) -> f64;
 }
+
+/// A forward run that could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ForwardError {
+    /// The flow-test configuration is invalid at this particle size (names the field).
+    #[error("{0}")]
+    Config(String),
+    /// The simulation failed.
+    #[error("forward run τy = {tau_y_pa} Pa, η = {eta_pa_s} Pa·s failed: {message}")]
+    Run {
+        /// Yield stress (Pa).
+        tau_y_pa: f64,
+        /// Plastic viscosity (Pa·s).
+        eta_pa_s: f64,
+        /// The solver's error.
+        message: String,
+    },
+    /// The run gave no usable spread.
+    #[error("forward run τy = {tau_y_pa} Pa, η = {eta_pa_s} Pa·s gave spread {spread_m} m")]
+    BadSpread {
+        /// Yield stress (Pa).
+        tau_y_pa: f64,
+        /// Plastic viscosity (Pa·s).
+        eta_pa_s: f64,
+        /// The spread it gave (m).
+        spread_m: f64,
+    },
+    /// The run cache failed.
+    #[error(transparent)]
+    Cache(#[from] CacheError),
+}
+
+/// The run cache could not be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CacheError {
+    /// The cache directory could not be created.
+    #[error("creating cache directory {}: {message}", .dir.display())]
+    CreateDir {
+        /// The directory.
+        dir: PathBuf,
+        /// The I/O error.
+        message: String,
+    },
+    /// A cache file could not be written.
+    #[error("writing cache file {}: {message}", .path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        message: String,
+    },
+    /// An entry could not be encoded as JSON.
+    #[error("{0}")]
+    Encode(String),
+}
+
+/// An inversion option out of range (the message names the option).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct OptionsError(pub String);
 
 /// Roussel–Coussot (2005) thin-layer stop solution inverted for the yield stress (Pa):
 /// τy = 225 ρ g Ω² / (128 π² R⁵) with R = `spread_m` / 2.
@@ -111,8 +171,10 @@ pub struct MpsFlowModel {
 impl MpsFlowModel {
     /// A model of `config` at particle size `l0_m` with default solver settings;
     /// checks the configuration (the error names the field).
-    pub fn new(config: FlowTestConfig, l0_m: f64) -> Result<Self, String> {
-        config.validate(l0_m).map_err(|e| e.to_string())?;
+    pub fn new(config: FlowTestConfig, l0_m: f64) -> Result<Self, ForwardError> {
+        config
+            .validate(l0_m)
+            .map_err(|e| ForwardError::Config(e.to_string()))?;
         Ok(Self {
             config,
             solver: SolverParams {
@@ -140,15 +202,17 @@ impl FlowModel for MpsFlowModel {
         self.solver.spacing
     }
 
-    fn run(&self, tau_y_pa: f64, eta_pa_s: f64) -> Result<Forward, String> {
+    fn run(&self, tau_y_pa: f64, eta_pa_s: f64) -> Result<Forward, ForwardError> {
         let mut cfg = self.config.clone();
         cfg.rheology = RheologyParams {
             yield_stress_pa: tau_y_pa,
             plastic_viscosity_pa_s: eta_pa_s,
             ..self.config.rheology
         };
-        let fail = |e: FlowError| {
-            format!("forward run τy = {tau_y_pa} Pa, η = {eta_pa_s} Pa·s failed: {e}")
+        let fail = |e: FlowError| ForwardError::Run {
+            tau_y_pa,
+            eta_pa_s,
+            message: e.to_string(),
         };
         // A low-viscosity slurry overshoots the thin-layer stop radius the default plate
         // is sized for: retry once on a 1.6× larger plate, then report a lower bound.
@@ -238,9 +302,11 @@ impl RunCache {
     }
 
     /// A cache persisted in `dir` (created if missing).
-    pub fn on_disk(dir: &Path) -> Result<Self, String> {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("creating cache directory {}: {e}", dir.display()))?;
+    pub fn on_disk(dir: &Path) -> Result<Self, CacheError> {
+        std::fs::create_dir_all(dir).map_err(|e| CacheError::CreateDir {
+            dir: dir.to_path_buf(),
+            message: e.to_string(),
+        })?;
         Ok(Self {
             dir: Some(dir.to_path_buf()),
             mem: Mutex::new(HashMap::new()),
@@ -284,7 +350,7 @@ impl RunCache {
         tau_y_pa: f64,
         eta_pa_s: f64,
         f: &Forward,
-    ) -> Result<(), String> {
+    ) -> Result<(), CacheError> {
         let key = Self::full_key(model_key, tau_y_pa, eta_pa_s);
         if let Some(path) = self.file(&key) {
             let e = CacheEntry {
@@ -293,9 +359,12 @@ impl RunCache {
                 eta_pa_s,
                 forward: f.clone(),
             };
-            let text = serde_json::to_string_pretty(&e).map_err(|e| e.to_string())?;
-            mps_core::io::write_atomic(&path, text.as_bytes())
-                .map_err(|e| format!("writing cache file {}: {e}", path.display()))?;
+            let text =
+                serde_json::to_string_pretty(&e).map_err(|e| CacheError::Encode(e.to_string()))?;
+            mps_core::io::write_atomic(&path, text.as_bytes()).map_err(|e| CacheError::Write {
+                path: path.clone(),
+                message: e.to_string(),
+            })?;
         }
         if let Ok(mut m) = self.mem.lock() {
             m.insert(key, f.clone());
@@ -373,17 +442,18 @@ impl Default for InverseOptions {
 
 impl InverseOptions {
     /// Range checks; the error names the option.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), OptionsError> {
+        let err = |m: String| Err(OptionsError(m));
         let pos = |name: &str, v: f64| {
             if v > 0.0 && v.is_finite() {
                 Ok(())
             } else {
-                Err(format!("{name} = {v}: must be > 0"))
+                err(format!("{name} = {v}: must be > 0"))
             }
         };
         pos("spread tolerance", self.spread_tol_rel)?;
         if self.spread_tol_rel >= 0.5 {
-            return Err(format!(
+            return err(format!(
                 "spread tolerance = {}: must be < 0.5 (50 %)",
                 self.spread_tol_rel
             ));
@@ -394,7 +464,7 @@ impl InverseOptions {
         pos("stop-time scatter (s)", self.stop_scatter_s)?;
         pos("τy resolution", self.tau_resolution_rel)?;
         if !(self.monotone_slack_rel >= 0.0 && self.monotone_slack_rel < 0.5) {
-            return Err(format!(
+            return err(format!(
                 "monotone slack = {}: must be in [0, 0.5)",
                 self.monotone_slack_rel
             ));
@@ -405,33 +475,33 @@ impl InverseOptions {
         ] {
             pos(name, lo)?;
             if !(hi > lo && hi.is_finite()) {
-                return Err(format!("{name}: upper {hi} must exceed lower {lo}"));
+                return err(format!("{name}: upper {hi} must exceed lower {lo}"));
             }
         }
         if !(self.eta_initial_pa_s >= self.eta_bounds_pa_s.0
             && self.eta_initial_pa_s <= self.eta_bounds_pa_s.1)
         {
-            return Err(format!(
+            return err(format!(
                 "initial viscosity {} Pa·s is outside the bounds {:?}",
                 self.eta_initial_pa_s, self.eta_bounds_pa_s
             ));
         }
         if self.max_runs_per_search < 2 || self.max_eta_points < 1 {
-            return Err("max_runs_per_search must be >= 2 and max_eta_points >= 1".into());
+            return err("max_runs_per_search must be >= 2 and max_eta_points >= 1".into());
         }
         Ok(())
     }
 }
 
 /// Errors of the inversion.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum InverseError {
     /// Bad options or target.
     #[error("{0}")]
     Input(String),
     /// A forward run failed.
-    #[error("{0}")]
-    Forward(String),
+    #[error(transparent)]
+    Forward(#[from] ForwardError),
     /// The spread did not decrease with τy (beyond [`InverseOptions::monotone_slack_rel`]).
     #[error("{case} at {age_min} min: the simulated spread is not monotone decreasing in the yield stress: τy = {tau_lo_pa:.4} Pa gives {spread_lo_mm:.1} mm but the larger τy = {tau_hi_pa:.4} Pa gives {spread_hi_mm:.1} mm (η = {eta_pa_s} Pa·s); cannot bracket the measured {target_mm:.1} mm")]
     NotMonotone {
@@ -583,16 +653,18 @@ impl Evaluator<'_> {
         let (f, cached) = match self.cache.get(&self.key, tau, eta) {
             Some(f) => (f, true),
             None => {
-                let f = self.model.run(tau, eta).map_err(InverseError::Forward)?;
+                let f = self.model.run(tau, eta)?;
                 if !(f.spread_m.is_finite() && f.spread_m > 0.0) {
-                    return Err(InverseError::Forward(format!(
-                        "forward run τy = {tau} Pa, η = {eta} Pa·s gave spread {} m",
-                        f.spread_m
-                    )));
+                    return Err(ForwardError::BadSpread {
+                        tau_y_pa: tau,
+                        eta_pa_s: eta,
+                        spread_m: f.spread_m,
+                    }
+                    .into());
                 }
                 self.cache
                     .put(&self.key, tau, eta, &f)
-                    .map_err(InverseError::Forward)?;
+                    .map_err(ForwardError::from)?;
                 (f, false)
             }
         };
@@ -988,7 +1060,7 @@ pub fn invert(
     cache: &RunCache,
     o: &InverseOptions,
 ) -> Result<InverseResult, InverseError> {
-    o.validate().map_err(InverseError::Input)?;
+    o.validate().map_err(|e| InverseError::Input(e.0))?;
     if !(target.spread_m > 0.0 && target.spread_m.is_finite()) {
         return Err(InverseError::Input(format!(
             "{} at {} min: spread {} m must be > 0",
@@ -1152,7 +1224,7 @@ mod tests {
         fn particle_size_m(&self) -> f64 {
             0.0
         }
-        fn run(&self, tau: f64, eta: f64) -> Result<Forward, String> {
+        fn run(&self, tau: f64, eta: f64) -> Result<Forward, ForwardError> {
             self.calls.fetch_add(1, Ordering::SeqCst);
             Ok(Forward {
                 spread_m: self.spread(tau, eta),
@@ -1261,7 +1333,7 @@ mod tests {
             fn particle_size_m(&self) -> f64 {
                 0.008
             }
-            fn run(&self, tau: f64, _eta: f64) -> Result<Forward, String> {
+            fn run(&self, tau: f64, _eta: f64) -> Result<Forward, ForwardError> {
                 let d = 0.4 * (tau / 1.0).powf(-0.2);
                 Ok(Forward {
                     spread_m: (d / 0.008).floor() * 0.008 + 0.004,
@@ -1474,11 +1546,11 @@ mod tests {
             spread_tol_rel: 0.0,
             ..Default::default()
         };
-        assert!(o.validate().unwrap_err().contains("spread tolerance"));
+        assert!(o.validate().unwrap_err().0.contains("spread tolerance"));
         let o = InverseOptions {
             eta_initial_pa_s: 50.0,
             ..Default::default()
         };
-        assert!(o.validate().unwrap_err().contains("outside the bounds"));
+        assert!(o.validate().unwrap_err().0.contains("outside the bounds"));
     }
 }

@@ -625,7 +625,10 @@ mod tests {
         assert!((r.yield_stress_pa - 100.0).abs() < 1e-9);
         assert!((r.plastic_viscosity_pa_s - 1.3).abs() < 1e-9);
         assert_eq!(r.critical_shear_rate_per_s, 0.05);
-        let e = p.table8_rheology_at("Case-2", 70.0).unwrap_err().to_string();
+        let e = p
+            .table8_rheology_at("Case-2", 70.0)
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "--age 70 min is outside the data of Case-2 (0-60 min)");
         assert!(matches!(
             p.table8_rheology_at("Case-9", 0.0),
@@ -633,7 +636,10 @@ mod tests {
         ));
         assert_eq!(p.eq9_fit_for("CASE-2").unwrap().tau_min, 41.3);
         assert_eq!(p.eq8_fit_for("Case-1").unwrap().alpha, 0.00012);
-        assert_eq!(p.flow_points_sorted("Case-1"), [(0.0, 245.0), (60.0, 215.0)]);
+        assert_eq!(
+            p.flow_points_sorted("Case-1"),
+            [(0.0, 245.0), (60.0, 215.0)]
+        );
     }
 
     #[test]

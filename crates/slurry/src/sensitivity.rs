@@ -207,7 +207,7 @@ fn flow_run(
         )),
         FlowChoice::Mps { particle_size_m } => {
             let model = MpsFlowModel::new(cfg.clone(), particle_size_m)
-                .map_err(UncertaintyError::Invalid)?;
+                .map_err(|e| UncertaintyError::Invalid(e.to_string()))?;
             let key = model.key();
             let (ty, eta) = (
                 round_param(cfg.rheology.yield_stress_pa),
@@ -216,11 +216,13 @@ fn flow_run(
             if let Some(f) = cache.get(&key, ty, eta) {
                 return Ok((f.spread_m, f.stop_time_s));
             }
-            let f = model.run(ty, eta).map_err(UncertaintyError::Invalid)?;
+            let f = model
+                .run(ty, eta)
+                .map_err(|e| UncertaintyError::Invalid(e.to_string()))?;
             *runs += 1;
             cache
                 .put(&key, ty, eta, &f)
-                .map_err(UncertaintyError::Invalid)?;
+                .map_err(|e| UncertaintyError::Invalid(e.to_string()))?;
             Ok((f.spread_m, f.stop_time_s))
         }
     }

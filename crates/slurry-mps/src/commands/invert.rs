@@ -163,7 +163,12 @@ fn case_points(
     entries
         .iter()
         .filter(|e| e.target.case == case)
-        .filter_map(|e| e.outcome.as_ref().ok().map(|r| (e.target.age_min, value(r))))
+        .filter_map(|e| {
+            e.outcome
+                .as_ref()
+                .ok()
+                .map(|r| (e.target.age_min, value(r)))
+        })
         .map(|(age, (v, range))| ((age, v), range.map_or(0.0, |(a, b)| 0.5 * (b - a))))
         .unzip()
 }
@@ -199,8 +204,14 @@ pub fn figures(dir: &Path, entries: &[InversionEntry]) -> Result<[String; 2]> {
             let ages = inv.age_min.iter().copied();
             let pt = ages.clone().zip(inv.yield_stress_pa.iter().copied());
             let pe = ages.zip(inv.plastic_viscosity_pa_s.iter().copied());
-            f13 = f13.series(Series::markers(format!("{case} paper Table 8"), pt.collect()));
-            f14 = f14.series(Series::markers(format!("{case} paper Table 8"), pe.collect()));
+            f13 = f13.series(Series::markers(
+                format!("{case} paper Table 8"),
+                pt.collect(),
+            ));
+            f14 = f14.series(Series::markers(
+                format!("{case} paper Table 8"),
+                pe.collect(),
+            ));
         }
     }
     let s13 = "figures/fig13_yield_stress_vs_age".to_string();

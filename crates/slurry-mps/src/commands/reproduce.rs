@@ -391,7 +391,14 @@ fn fit_rows(c: &str, f: &slurry::study::reproduce::ReproduceFits) -> Vec<[String
         .eq9
         .checks
         .iter()
-        .map(|x| format!("τy({}) = {} Pa vs {} in Table 8", x.age_min, f1(x.predicted), x.paper))
+        .map(|x| {
+            format!(
+                "τy({}) = {} Pa vs {} in Table 8",
+                x.age_min,
+                f1(x.predicted),
+                x.paper
+            )
+        })
         .collect();
     let row = |law: &str, data: &str, params: String, r2: f64, cons: String| {
         [c.to_string(), law.into(), data.into(), params, f3(r2), cons]
@@ -435,13 +442,31 @@ fn fit_rows(c: &str, f: &slurry::study::reproduce::ReproduceFits) -> Vec<[String
                 checks9.join("; ")
             ),
         ),
-        row("linear build-up", "Table 8 τy", lin(l8), rf.linear.report.r_squared, "–".into()),
+        row(
+            "linear build-up",
+            "Table 8 τy",
+            lin(l8),
+            rf.linear.report.r_squared,
+            "–".into(),
+        ),
     ];
     if let Some(inv) = &f.inverted {
         let (lo, rlo) = (&inv.linear.law, &inv.linear.report);
-        rows.push(row("linear build-up", "our inverted τy", lin(lo), rlo.r_squared, "–".into()));
+        rows.push(row(
+            "linear build-up",
+            "our inverted τy",
+            lin(lo),
+            rlo.r_squared,
+            "–".into(),
+        ));
         if let Some(k) = &inv.eq9 {
-            rows.push(row("Eq. 9 KWW", "our inverted τy", kww(&k.law), k.report.r_squared, "–".into()));
+            rows.push(row(
+                "Eq. 9 KWW",
+                "our inverted τy",
+                kww(&k.law),
+                k.report.r_squared,
+                "–".into(),
+            ));
         }
     }
     rows
@@ -468,7 +493,12 @@ fn fig9(dir: &Path, r: &ReproduceResult) -> Result<String> {
             .forward_table8
             .iter()
             .filter(|w| &w.case == c)
-            .filter_map(|w| w.run.as_ref().ok().map(|(f, _)| (w.age_min, f.spread_m * 1e3)))
+            .filter_map(|w| {
+                w.run
+                    .as_ref()
+                    .ok()
+                    .map(|(f, _)| (w.age_min, f.spread_m * 1e3))
+            })
             .collect();
         fig = fig
             .series(Series::markers(format!("{c} measured"), flow))
@@ -563,7 +593,14 @@ fn bleed_row(b: &BleedRow) -> [String; 6] {
     });
     let (c, h) = (b.case.clone(), b.viscosity.to_string());
     match (&b.outcome, b.model) {
-        (BleedOutcome::OneD(x), _) => [c, h, "1-D (Kynch)".into(), f2(x.bleeding_rate_percent), meas_pm, p7],
+        (BleedOutcome::OneD(x), _) => [
+            c,
+            h,
+            "1-D (Kynch)".into(),
+            f2(x.bleeding_rate_percent),
+            meas_pm,
+            p7,
+        ],
         (BleedOutcome::Mps(x), _) => [
             c,
             h,
@@ -583,9 +620,14 @@ fn bleed_row(b: &BleedRow) -> [String; 6] {
             meas.map_or("–".into(), |m| format!("{}", m.bleeding_rate_percent)),
             p7,
         ],
-        (BleedOutcome::Failed { error, .. }, _) => {
-            [c, h, "MPS 2-D".into(), format!("failed: {error}"), "".into(), p7]
-        }
+        (BleedOutcome::Failed { error, .. }, _) => [
+            c,
+            h,
+            "MPS 2-D".into(),
+            format!("failed: {error}"),
+            "".into(),
+            p7,
+        ],
     }
 }
 

@@ -330,7 +330,9 @@ fn checks9(c: &[PointCheck]) -> Vec<Check9> {
 /// Whether the fitted-Eq. 8 working time lies beyond the data.
 pub fn eq8_working_time_extrapolated(f: &CaseFits) -> bool {
     let fit_min = f.working_time.eq8_fit.as_ref().ok().map(|w| w.age_min);
-    fit_min.and_then(|t| f.eq8.report.extrapolation(t)).is_some()
+    fit_min
+        .and_then(|t| f.eq8.report.extrapolation(t))
+        .is_some()
 }
 
 fn consistency_json(f: &CaseFits) -> ConsistencyJson {
@@ -447,10 +449,18 @@ mod tests {
         assert_eq!(c2["eq9"]["fixed"], serde_json::json!(["tau_min"]));
         assert!(c2["eq9_beta_fixed"].get("plastic_viscosity").is_none());
         assert_eq!(c2["eq9"]["at_24h"]["age_min"], 1440.0);
-        assert_eq!(c2["working_time"]["measured_piecewise_linear"]["reason"], serde_json::Value::Null);
-        assert!(c2["working_time"]["measured_piecewise_linear"].get("extrapolated").is_none());
+        assert_eq!(
+            c2["working_time"]["measured_piecewise_linear"]["reason"],
+            serde_json::Value::Null
+        );
+        assert!(c2["working_time"]["measured_piecewise_linear"]
+            .get("extrapolated")
+            .is_none());
         assert!(c2["working_time"]["eq8_fit"]["extrapolated"].is_boolean());
-        assert_eq!(c2["data"]["table8_yield_stress_pa"], serde_json::json!([2.0, 30.0, 170.0]));
+        assert_eq!(
+            c2["data"]["table8_yield_stress_pa"],
+            serde_json::json!([2.0, 30.0, 170.0])
+        );
         assert_eq!(case_names(paper(), "CASE-1").unwrap(), ["Case-1"]);
         assert!(case_names(paper(), "Case-3").is_err());
     }

@@ -203,9 +203,15 @@ fn working_times(
 /// The recipe for `case` of `p`.
 pub fn fit_case(p: &PaperData, case: &str, o: &FitOptions) -> Result<CaseFits, FitsError> {
     let missing = |what: &str| FitsError::Paper(format!("no {what} for {case}"));
-    let eq8_paper = p.eq8_fit_for(case).ok_or_else(|| missing("Eq. 8 fit in the paper"))?;
-    let eq9_paper = p.eq9_fit_for(case).ok_or_else(|| missing("Eq. 9 fit in the paper"))?;
-    let inv = p.rheology_inverse_for(case).ok_or_else(|| missing("Table 8 row"))?;
+    let eq8_paper = p
+        .eq8_fit_for(case)
+        .ok_or_else(|| missing("Eq. 8 fit in the paper"))?;
+    let eq9_paper = p
+        .eq9_fit_for(case)
+        .ok_or_else(|| missing("Eq. 9 fit in the paper"))?;
+    let inv = p
+        .rheology_inverse_for(case)
+        .ok_or_else(|| missing("Table 8 row"))?;
     let (ages_min, spreads): (Vec<f64>, Vec<f64>) = p.flow_points_sorted(case).into_iter().unzip();
     let cyl_mm = p.flow_model.cylinder_inner_diameter_mm;
     let eq8 = fit_eq8(&ages_min, &spreads, cyl_mm, &eq8_paper)?;
@@ -216,7 +222,13 @@ pub fn fit_case(p: &PaperData, case: &str, o: &FitOptions) -> Result<CaseFits, F
         ..Default::default()
     };
     let viscosity = ViscosityModel::from_table8(inv);
-    let (src9, rep9) = KwwSource::fit(&ages_s, ty, &spec9, viscosity, inv.critical_shear_rate_per_s)?;
+    let (src9, rep9) = KwwSource::fit(
+        &ages_s,
+        ty,
+        &spec9,
+        viscosity,
+        inv.critical_shear_rate_per_s,
+    )?;
     let spec9b = KwwFitSpec {
         beta: Param::Fixed(eq9_paper.beta),
         ..Default::default()
@@ -277,7 +289,11 @@ mod tests {
             threshold_mm: 0.0,
             ..Default::default()
         };
-        assert!(o.validate().unwrap_err().to_string().contains("--threshold-mm"));
+        assert!(o
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("--threshold-mm"));
         assert!(fit_case(paper(), "Case-9", &FitOptions::default()).is_err());
     }
 }

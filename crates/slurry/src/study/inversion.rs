@@ -7,7 +7,8 @@ use super::progress::{Progress, ProgressEvent};
 use super::targets::{TargetError, Targets, PAPER_STOP_SCATTER_S};
 use crate::flow_test::FlowTestConfig;
 use crate::inverse::{
-    invert, FlowModel, Forward, InverseOptions, InverseResult, MpsFlowModel, RunCache, Target,
+    invert, CacheError, FlowModel, Forward, ForwardError, InverseError, InverseOptions,
+    InverseResult, MpsFlowModel, RunCache, Target,
 };
 use crate::mix::{paper_case, MixError};
 use crate::rheology::RheologyParams;
@@ -22,8 +23,8 @@ use std::time::Instant;
 /// forward run on 2 cores; the paper used 2 mm).
 pub const DEFAULT_PARTICLE_SIZE_MM: f64 = 6.0;
 
-/// One inversion's outcome: the result or the error message.
-pub type Outcome = Result<InverseResult, String>;
+/// One inversion's outcome: the result or the error.
+pub type Outcome = Result<InverseResult, InverseError>;
 
 /// Errors of an inversion batch (a single inversion's failure is an [`Outcome`] instead).
 #[derive(Debug, thiserror::Error)]
@@ -41,8 +42,8 @@ pub enum InversionError {
     #[error(transparent)]
     Temperature(#[from] TemperatureError),
     /// The run cache could not be opened.
-    #[error("{0}")]
-    Cache(String),
+    #[error(transparent)]
+    Cache(#[from] CacheError),
 }
 
 /// Options of the `invert` command (the CLI flattens this struct; lengths in mm at this
@@ -62,7 +63,10 @@ pub struct InversionOptions {
     )]
     pub coarse_particle_size_mm: Option<f64>,
     /// Spread tolerance (percent of the measured spread).
-    #[cfg_attr(feature = "clap", arg(long, value_name = "PERCENT", default_value_t = 1.0))]
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, value_name = "PERCENT", default_value_t = 1.0)
+    )]
     pub spread_tol_percent: f64,
     /// Stoppage-time tolerance (s).
     #[cfg_attr(feature = "clap", arg(long, value_name = "S", default_value_t = 0.02))]
@@ -229,7 +233,7 @@ impl FlowModel for Counted<'_> {
     fn particle_size_m(&self) -> f64 {
         self.inner.particle_size_m()
     }
-    fn run(&self, tau_y_pa: f64, eta_pa_s: f64) -> Result<Forward, String> {
+    fn run(&self, tau_y_pa: f64, eta_pa_s: f64) -> Result<Forward, ForwardError> {
         let r = self.inner.run(tau_y_pa, eta_pa_s);
         self.counter.ran(tau_y_pa, eta_pa_s);
         r
@@ -257,7 +261,6 @@ fn invert_one(t: &Target, b: &Batch, counter: &SimulationCounter) -> Outcome {
         Some(c) => invert(t, c, Some(&fine), &b.cache, &b.options),
         None => invert(t, &fine, None, &b.cache, &b.options),
     }
-    .map_err(|e| e.to_string())
 }
 
 /// Invert all targets, ages and cases in parallel (results in input order, independent
@@ -269,7 +272,9 @@ pub fn run_batch(
     counter: &SimulationCounter,
     span: (f64, f64),
 ) -> Result<Vec<Outcome>, InversionError> {
-    b.options.validate().map_err(InversionError::Options)?;
+    b.options
+        .validate()
+        .map_err(|e| InversionError::Options(e.0))?;
     let done = AtomicUsize::new(0);
     let n = targets.len().max(1);
     Ok(targets
@@ -320,9 +325,9 @@ impl InversionResult {
 }
 
 /// Totals of a batch's outcomes: (forward runs used, simulations run).
-pub fn totals(outs: &[Outcome]) -> (usize, usize) {
-    let total_runs: usize = outs.iter().flatten().map(|r| r.runs.len()).sum();
-    let sims: usize = outs.iter().flatten().map(|r| r.simulations).sum();
+pub fn totals<'a>(outs: impl Iterator<Item = &'a Outcome> + Clone) -> (usize, usize) {
+    let total_runs: usize = outs.clone().flatten().map(|r| r.runs.len()).sum();
+    let sims: usize = outs.flatten().map(|r| r.simulations).sum();
     (total_runs, sims)
 }
 
@@ -339,10 +344,10 @@ pub fn run(
     if let Some(t) = options.temperature_c {
         targets.to_equivalent_ages(t)?;
     }
-    let batch = options.batch(RunCache::on_disk(cache_dir).map_err(InversionError::Cache)?);
+    let batch = options.batch(RunCache::on_disk(cache_dir)?);
     let counter = SimulationCounter::new(progress);
     let outs = run_batch(&targets.targets, &batch, &counter, (0.0, 1.0))?;
-    let (forward_runs, simulations) = totals(&outs);
+    let (forward_runs, simulations) = totals(outs.iter());
     Ok(InversionResult {
         source: targets.source,
         measurement_temperature_c: options.temperature_c.unwrap_or(20.0),
@@ -374,7 +379,11 @@ mod tests {
             particle_size_mm: 8.0,
             ..Default::default()
         };
-        assert!(bad.validate().unwrap_err().to_string().contains("below 8 mm"));
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("below 8 mm"));
         let bad = InversionOptions {
             stop_tol_s: -1.0,
             ..Default::default()

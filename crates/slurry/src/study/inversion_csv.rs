@@ -89,7 +89,7 @@ pub fn table8_csv(entries: &[InversionEntry]) -> String {
                     t.age_min,
                     t.spread_m * 1e3,
                     opt(t.stop_time_s),
-                    err.replace('"', "'")
+                    err.to_string().replace('"', "'")
                 );
             }
         }
@@ -111,12 +111,15 @@ mod tests {
                 spread_m: 0.2,
                 stop_time_s: Some(0.35),
             },
-            outcome: Err("said \"no\"".into()),
+            outcome: Err(crate::inverse::InverseError::Input("said \"no\"".into())),
         }];
         let t = table8_csv(&e);
         let row = t.lines().nth(1).unwrap();
         assert_eq!(row, "Case-2,30,200,,0.35,,,,,,,,,,,30,0.6,\"said 'no'\"");
-        assert_eq!(row.split(',').count(), t.lines().next().unwrap().split(',').count());
+        assert_eq!(
+            row.split(',').count(),
+            t.lines().next().unwrap().split(',').count()
+        );
         assert_eq!(forward_runs_csv(&e).lines().count(), 1);
     }
 }

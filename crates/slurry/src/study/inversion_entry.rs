@@ -2,6 +2,8 @@
 //! paper's Table 8 value beside it.
 
 use super::inversion::Outcome;
+#[cfg(test)]
+use crate::inverse::InverseError;
 use crate::inverse::{EtaStatus, InverseResult, Target};
 use crate::paper::{paper, BinghamPoint};
 use serde::{Serialize, Serializer};
@@ -57,7 +59,7 @@ struct EntryJson<'a> {
 #[serde(untagged)]
 enum OutcomeJson<'a> {
     Solved(Box<SolvedJson<'a>>),
-    Failed(FailedJson<'a>),
+    Failed(FailedJson),
 }
 
 #[derive(Serialize)]
@@ -115,12 +117,12 @@ impl<'a> SolvedJson<'a> {
 }
 
 #[derive(Serialize)]
-struct FailedJson<'a> {
+struct FailedJson {
     spread_simulated_mm: Option<f64>,
     yield_stress_pa: Option<f64>,
     plastic_viscosity_pa_s: Option<f64>,
     stop_time_simulated_s: Option<f64>,
-    error: &'a str,
+    error: String,
 }
 
 impl Serialize for InversionEntry {
@@ -134,7 +136,7 @@ impl Serialize for InversionEntry {
                 yield_stress_pa: None,
                 plastic_viscosity_pa_s: None,
                 stop_time_simulated_s: None,
-                error: e,
+                error: e.to_string(),
             }),
         };
         EntryJson {
@@ -166,7 +168,7 @@ mod tests {
                 spread_m: 0.18,
                 stop_time_s: None,
             },
-            outcome: Err("boom".into()),
+            outcome: Err(InverseError::Input("boom".into())),
         };
         let v = serde_json::to_value(&e).unwrap();
         assert_eq!(v["error"], "boom");
@@ -175,7 +177,9 @@ mod tests {
         assert!(v["paper_table8_yield_stress_pa"].is_null());
         assert_eq!(v["paper_table8_interpolated"], true);
         // 50 min: two thirds from 30 Pa (30 min) to 170 Pa (60 min).
-        let ty = v["paper_table8_interpolated_yield_stress_pa"].as_f64().unwrap();
+        let ty = v["paper_table8_interpolated_yield_stress_pa"]
+            .as_f64()
+            .unwrap();
         assert!((ty - (30.0 + 140.0 * 20.0 / 30.0)).abs() < 1e-9, "{ty}");
         assert!((v["spread_measured_mm"].as_f64().unwrap() - 180.0).abs() < 1e-9);
         assert_eq!(v.as_object().unwrap().len(), 14);

@@ -37,7 +37,9 @@ pub enum TargetError {
         header: String,
     },
     /// The header names a column that is not allowed.
-    #[error("line {line}: unknown column '{column}' (allowed: case, age_min, spread_mm, stop_time_s)")]
+    #[error(
+        "line {line}: unknown column '{column}' (allowed: case, age_min, spread_mm, stop_time_s)"
+    )]
     UnknownColumn {
         /// Line of the header.
         line: usize,

@@ -104,7 +104,11 @@ fn run_1d(case: &str, h: ViscosityHistory) -> BleedOutcome {
             measured_percent: meas.map(|m| m.bleeding_rate_percent),
             measured_std_percent: meas.map(|m| m.std_percent),
             cement_bottom_vs_top_percent: r.cement_bottom_vs_top_percent,
-            profile: r.profile.iter().map(|x| (x.water, x.height_m * 1e3)).collect(),
+            profile: r
+                .profile
+                .iter()
+                .map(|x| (x.water, x.height_m * 1e3))
+                .collect(),
             readings_h_percent: r.readings,
         }),
         Err(e) => BleedOutcome::Failed {

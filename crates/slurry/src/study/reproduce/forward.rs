@@ -1,6 +1,6 @@
 //! Stage 2 of `reproduce`: forward flow runs with the paper's Table 8 parameters.
 
-use crate::inverse::{FlowModel, Forward, MpsFlowModel, RunCache};
+use crate::inverse::{FlowModel, Forward, ForwardError, MpsFlowModel, RunCache};
 use crate::paper::paper;
 use crate::study::inversion::{case_config, Counted, SimulationCounter};
 use rayon::prelude::*;
@@ -26,7 +26,7 @@ pub struct ForwardRow {
     /// Particle size (mm).
     pub particle_size_mm: f64,
     /// The run and whether it came from the cache, or the error message.
-    pub run: Result<(Forward, bool), String>,
+    pub run: Result<(Forward, bool), ForwardError>,
 }
 
 #[derive(Serialize)]
@@ -57,7 +57,7 @@ struct ErrJson<'a> {
     spread_simulated_mm: Option<f64>,
     spread_measured_mm: Option<f64>,
     thin_layer_spread_mm: Option<f64>,
-    error: &'a str,
+    error: String,
 }
 
 impl Serialize for ForwardRow {
@@ -89,7 +89,7 @@ impl Serialize for ForwardRow {
                 spread_simulated_mm: None,
                 spread_measured_mm: self.spread_measured_mm,
                 thin_layer_spread_mm: self.thin_layer_spread_mm,
-                error: e,
+                error: e.to_string(),
             }
             .serialize(s),
         }
@@ -104,7 +104,7 @@ fn cached_run(
     l0_m: f64,
     cache: &RunCache,
     counter: &SimulationCounter,
-) -> Result<(Forward, bool), String> {
+) -> Result<(Forward, bool), ForwardError> {
     let m = Counted {
         inner: MpsFlowModel::new(case_config(case), l0_m)?,
         counter,
@@ -141,7 +141,7 @@ pub fn forward_table8(
             ));
         }
     }
-    let runs: Vec<Result<(Forward, bool), String>> = items
+    let runs: Vec<Result<(Forward, bool), ForwardError>> = items
         .par_iter()
         .map(|(c, _, ty, eta)| cached_run(c, *ty, *eta, l0_mm * 1e-3, cache, counter))
         .collect();

@@ -23,7 +23,7 @@ use super::inversion::{run_batch, totals, Batch, InversionError, SimulationCount
 use super::progress::Progress;
 use super::targets::{paper_targets, PAPER_STOP_SCATTER_S};
 use super::InversionEntry;
-use crate::inverse::{InverseOptions, RunCache};
+use crate::inverse::{CacheError, InverseOptions, RunCache};
 use crate::mix::MixError;
 use crate::paper::paper;
 use crate::temperature::{Arrhenius, EquivalentAge, TemperatureError};
@@ -109,8 +109,8 @@ pub enum ReproduceError {
     #[error(transparent)]
     Fits(#[from] FitsError),
     /// The run cache could not be opened.
-    #[error("{0}")]
-    Cache(String),
+    #[error(transparent)]
+    Cache(#[from] CacheError),
 }
 
 /// Totals of the inversion's forward runs.
@@ -221,7 +221,7 @@ pub fn run(
     let site_temperature_c = options.site_temperature_c();
     let site_clock = EquivalentAge::constant(Arrhenius::default(), site_temperature_c)?;
     let (l0_mm, coarse_mm) = options.flow_particle_sizes_mm();
-    let cache = RunCache::on_disk(cache_dir).map_err(ReproduceError::Cache)?;
+    let cache = RunCache::on_disk(cache_dir)?;
     let p = paper();
     let cases: Vec<String> = p.case_names().iter().map(|s| s.to_string()).collect();
     let counter = SimulationCounter::new(progress);
@@ -282,6 +282,5 @@ pub fn run(
 
 /// (forward runs used, simulations) of the inversions.
 fn totals_of(entries: &[InversionEntry]) -> (usize, usize) {
-    let outs: Vec<_> = entries.iter().map(|e| e.outcome.clone()).collect();
-    totals(&outs)
+    totals(entries.iter().map(|e| &e.outcome))
 }

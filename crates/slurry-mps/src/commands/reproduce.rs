@@ -366,10 +366,37 @@ fn inverse_section(rep: &mut Report, dir: &Path, r: &ReproduceResult) -> Result<
     Ok([s13, s14])
 }
 
+/// The Eq. 8 row of the fit table: (parameters, paper consistency).
+fn eq8_texts(rf: &slurry::study::CaseFits) -> (String, String) {
+    let (law8, pc) = (&rf.eq8.law, &rf.consistency);
+    let params = format!(
+        "F0 = {} mm, α = {:.3e} 1/min^b, b = {} (fixed), F∞ = {} mm (fixed)",
+        f1(law8.f0_mm),
+        law8.alpha,
+        law8.b,
+        rf.cylinder_mm
+    );
+    let cons = format!(
+        "paper's α = {}, b = {} through F(0) = {} and F({}) = {} needs F∞ = {} mm{}",
+        pc.eq8.alpha,
+        pc.eq8.b,
+        pc.eq8.f0_mm,
+        pc.eq8.end_age_min,
+        pc.eq8.end_spread_mm,
+        f1(pc.eq8.implied_f_inf_mm),
+        if pc.eq8.f_inf_at_least_cylinder {
+            ""
+        } else {
+            " (below the cylinder: impossible)"
+        }
+    );
+    (params, cons)
+}
+
 /// The fit-table rows of one case.
 fn fit_rows(c: &str, f: &slurry::study::reproduce::ReproduceFits) -> Vec<[String; 6]> {
     let rf = &f.recipe;
-    let (law8, pc) = (&rf.eq8.law, &rf.consistency);
+    let pc = &rf.consistency;
     let (k9, l8) = (&rf.eq9.law.law, &rf.linear.law);
     let tau_min = rf.eq9_paper.tau_min;
     let kww = |k: &slurry::ageing::Kww| {
@@ -404,32 +431,16 @@ fn fit_rows(c: &str, f: &slurry::study::reproduce::ReproduceFits) -> Vec<[String
         [c.to_string(), law.into(), data.into(), params, f3(r2), cons]
     };
     let mut rows = vec![
-        row(
-            "Eq. 8 flow decay",
-            "measured spreads",
-            format!(
-                "F0 = {} mm, α = {:.3e} 1/min^b, b = {} (fixed), F∞ = {} mm (fixed)",
-                f1(law8.f0_mm),
-                law8.alpha,
-                law8.b,
-                rf.cylinder_mm
-            ),
-            rf.eq8.report.r_squared,
-            format!(
-                "paper's α = {}, b = {} through F(0) = {} and F({}) = {} needs F∞ = {} mm{}",
-                pc.eq8.alpha,
-                pc.eq8.b,
-                pc.eq8.f0_mm,
-                pc.eq8.end_age_min,
-                pc.eq8.end_spread_mm,
-                f1(pc.eq8.implied_f_inf_mm),
-                if pc.eq8.f_inf_at_least_cylinder {
-                    ""
-                } else {
-                    " (below the cylinder: impossible)"
-                }
-            ),
-        ),
+        {
+            let (params, cons) = eq8_texts(rf);
+            row(
+                "Eq. 8 flow decay",
+                "measured spreads",
+                params,
+                rf.eq8.report.r_squared,
+                cons,
+            )
+        },
         row(
             "Eq. 9 KWW",
             "Table 8 τy",

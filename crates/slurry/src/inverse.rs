@@ -69,10 +69,18 @@ pub struct Forward {
     pub reached_plate_edge: bool,
 }
 
+#[cfg(test)]
+mod source_hash;
+
+/// Hash of the solver sources (every `.rs` file of `mps-core/src` and `slurry/src`, made
+/// by the build script): part of every MPS cache key, so runs of other code are never
+/// reused.
+pub const SOLVER_SOURCE_HASH: &str = env!("SLURRY_SOLVER_HASH");
+
 /// A forward model of the flow test: parameters in, spread and stoppage time out.
 pub trait FlowModel: Sync {
     /// Everything except τy and η that determines the result (configuration, particle
-    /// size, solver settings, code version), as a string: the cache key.
+    /// size, solver settings, code: [`SOLVER_SOURCE_HASH`]), as a string: the cache key.
     fn key(&self) -> String;
 
     /// Particle size of the model (m; 0 for analytic models), for reports.
@@ -191,8 +199,8 @@ impl FlowModel for MpsFlowModel {
         c.rheology.yield_stress_pa = 0.0;
         c.rheology.plastic_viscosity_pa_s = 0.0;
         format!(
-            "mps-3d v{} config={} solver={}",
-            env!("CARGO_PKG_VERSION"),
+            "mps-3d src={} config={} solver={}",
+            SOLVER_SOURCE_HASH,
             serde_json::to_string(&c).unwrap_or_default(),
             serde_json::to_string(&self.solver).unwrap_or_default()
         )
@@ -1175,6 +1183,28 @@ pub fn invert(
 mod tests {
     use super::*;
     use std::sync::atomic::{AtomicUsize, Ordering};
+
+    #[test]
+    fn the_mps_cache_key_names_the_solver_sources_not_the_package_version() {
+        assert_eq!(SOLVER_SOURCE_HASH.len(), 16);
+        assert!(SOLVER_SOURCE_HASH.chars().all(|c| c.is_ascii_hexdigit()));
+        let m = MpsFlowModel::new(FlowTestConfig::default(), 0.007).unwrap();
+        let key = m.key();
+        assert!(
+            key.starts_with(&format!("mps-3d src={SOLVER_SOURCE_HASH} config=")),
+            "{key}"
+        );
+        assert!(
+            !key.contains(concat!(" v", env!("CARGO_PKG_VERSION"), " ")),
+            "{key}"
+        );
+        // τy and η are not part of the model key (the cache adds the run's own).
+        let mut other = m.clone();
+        other.config.rheology.yield_stress_pa = 99.0;
+        assert_eq!(other.key(), key);
+        other.solver.spacing = 0.006;
+        assert_ne!(other.key(), key);
+    }
 
     /// Analytic stand-in: spread = k × Roussel–Coussot (τ) × (1 + c ln η) (a weak η
     /// effect), stop time = t0 + a ln(η / 0.1).

@@ -7,7 +7,7 @@ use mps_core::io::write_atomic;
 use mps_core::runner::{run as run_sim, Probe, RunOptions, RunStats};
 use mps_core::Simulation;
 use serde::de::DeserializeOwned;
-use serde_json::json;
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// Options every simulation command accepts.
@@ -152,7 +152,7 @@ pub fn progress(quiet: bool, label: &str) -> ProgressBar {
 }
 
 /// Write `value` as pretty JSON to DIR/summary.json (atomically), if --out was given.
-pub fn write_summary(out: Option<&Path>, value: &serde_json::Value) -> Result<()> {
+pub fn write_summary<T: Serialize + ?Sized>(out: Option<&Path>, value: &T) -> Result<()> {
     if let Some(d) = out {
         let path = d.join("summary.json");
         let text = serde_json::to_string_pretty(value)? + "\n";
@@ -162,10 +162,16 @@ pub fn write_summary(out: Option<&Path>, value: &serde_json::Value) -> Result<()
     Ok(())
 }
 
-/// Write a CSV file atomically.
-pub fn write_csv(out: Option<&Path>, name: &str, header: &[&str], rows: &[Vec<f64>]) -> Result<()> {
+/// Write a CSV file atomically, if --out was given.
+pub fn write_csv<H: AsRef<str>>(
+    out: Option<&Path>,
+    name: &str,
+    header: &[H],
+    rows: &[Vec<f64>],
+) -> Result<()> {
     if let Some(d) = out {
-        let mut t = mps_core::io::CsvTable::new(header);
+        let h: Vec<&str> = header.iter().map(AsRef::as_ref).collect();
+        let mut t = mps_core::io::CsvTable::new(&h);
         for r in rows {
             t.push(r.clone());
         }
@@ -198,52 +204,65 @@ pub fn drive<const D: usize>(
     Ok(stats)
 }
 
-/// Run statistics as JSON (particles, steps, wall time, iterations, time split).
-pub fn stats_json(stats: &RunStats, particles: usize, sim_steps: u64) -> serde_json::Value {
-    json!({
-        "particles": particles,
-        "steps": sim_steps,
-        "wall_time_s": stats.wall_time_s,
-        "ppe_iterations_mean": stats.ppe_iterations_mean,
-        "viscous_iterations_mean": stats.viscous_iterations_mean,
-        "particle_steps_per_s": particles as f64 * stats.steps as f64 / stats.wall_time_s.max(1e-12),
-        "time_split_s": {
-            "neighbour": stats.timings.neighbour_s,
-            "assembly": stats.timings.assembly_s,
-            "ppe": stats.timings.ppe_s,
-            "viscous": stats.timings.viscous_s,
-            "rest": stats.timings.rest_s,
-        },
-    })
+/// Wall time of the solver phases (s).
+#[derive(Serialize)]
+pub struct TimeSplit {
+    neighbour: f64,
+    assembly: f64,
+    ppe: f64,
+    viscous: f64,
+    rest: f64,
 }
 
-/// Merge the keys of object `b` into object `a`.
-pub fn merge(a: &mut serde_json::Value, b: serde_json::Value) {
-    if let (Some(a), serde_json::Value::Object(b)) = (a.as_object_mut(), b) {
-        a.extend(b);
-    }
+/// Run statistics of a summary (particles, steps, wall time, iterations, time split).
+#[derive(Serialize)]
+pub struct RunSummary {
+    /// Particles (fluid and wall).
+    pub particles: usize,
+    /// Steps of the simulation.
+    pub steps: u64,
+    /// Wall time of this invocation (s).
+    pub wall_time_s: f64,
+    ppe_iterations_mean: f64,
+    viscous_iterations_mean: f64,
+    particle_steps_per_s: f64,
+    time_split_s: TimeSplit,
 }
 
-/// Rheology during a bleeding test (`bleed`, `bleed-1d`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ViscosityArg {
-    /// Table 8 parameters at 0, 30 and 60 min, linear in between, held at the 60 min
-    /// values afterwards.
-    TimeDependent,
-    /// The 0 min parameters of Table 8 for the whole test.
-    Constant,
-}
-
-impl From<ViscosityArg> for slurry::bleed1d::ViscosityHistory {
-    fn from(v: ViscosityArg) -> Self {
-        match v {
-            ViscosityArg::TimeDependent => Self::TimeDependent,
-            ViscosityArg::Constant => Self::Constant,
+impl RunSummary {
+    /// The statistics of a run of `particles` particles that ended at step `sim_steps`.
+    pub fn new(stats: &RunStats, particles: usize, sim_steps: u64) -> Self {
+        let t = &stats.timings;
+        Self {
+            particles,
+            steps: sim_steps,
+            wall_time_s: stats.wall_time_s,
+            ppe_iterations_mean: stats.ppe_iterations_mean,
+            viscous_iterations_mean: stats.viscous_iterations_mean,
+            particle_steps_per_s: particles as f64 * stats.steps as f64
+                / stats.wall_time_s.max(1e-12),
+            time_split_s: TimeSplit {
+                neighbour: t.neighbour_s,
+                assembly: t.assembly_s,
+                ppe: t.ppe_s,
+                viscous: t.viscous_s,
+                rest: t.rest_s,
+            },
         }
     }
 }
 
-#[allow(dead_code)] // until the commands call the study API (issue 15)
+/// A summary with the run statistics beside its own keys.
+#[derive(Serialize)]
+pub struct WithRun<T> {
+    /// The command's own keys.
+    #[serde(flatten)]
+    pub summary: T,
+    /// The run statistics.
+    #[serde(flatten)]
+    pub run: RunSummary,
+}
+
 /// A study progress callback that drives `pb` (position in per mille of the bar's 1000).
 pub fn bar_callback(pb: &ProgressBar) -> impl Fn(slurry::study::ProgressEvent) + Sync + '_ {
     move |e| {

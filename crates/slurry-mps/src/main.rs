@@ -53,22 +53,15 @@ enum Command {
     Sensitivity(commands::sensitivity::SensitivityArgs),
     /// Working time and 24 h bleeding of the paper's cases against temperature
     /// (Arrhenius equivalent age).
-    Temperature(commands::assess::TemperatureArgs),
+    Temperature(commands::temperature::TemperatureArgs),
     /// Screen a new mix: proportions and measured spreads (and optionally bleeding) in
     /// one TOML → rheology, working time at a temperature, bleeding with uncertainty,
     /// pass/fail, report.
     Assess(commands::assess::AssessArgs),
 }
 
-/// Fix glibc's mmap threshold at 256 KiB. By default glibc raises the threshold after
-/// each large free, so the per-step particle arrays (MBs, reallocated every step) move
-/// into the heap and fragment it: peak RSS of the 3-D benchmark grew 20 % over 100 steps.
-/// (Measured 2026-12-17: a 32 MiB threshold with a 64 MiB trim threshold removes the
-/// page faults of those arrays, 1.10× on the peer benchmark, but the heap then holds the
-/// flow test's quarter model at 55.7 MB = 1.00 KiB/particle, over the budget; the big
-/// structures are reused by the solver instead, docs/decisions.md.) One arena for all
-/// threads: with one per rayon worker the freed per-step arrays sat in three heaps, and
-/// the peer benchmark's peak RSS was 3.2 MB (13 %) higher at the same speed.
+/// Fix glibc's mmap threshold at 256 KiB and use one malloc arena, so the per-step
+/// particle arrays do not fragment the heap; measurements: docs/decisions.md (Memory).
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 fn tune_allocator() {
     extern "C" {
@@ -101,8 +94,8 @@ fn main() {
         Command::Reproduce(a) => commands::reproduce::run(a),
         Command::Montecarlo(a) => commands::montecarlo::run(a),
         Command::Sensitivity(a) => commands::sensitivity::run(a),
-        Command::Temperature(a) => commands::assess::run_temperature(a),
-        Command::Assess(a) => commands::assess::run_assess(a),
+        Command::Temperature(a) => commands::temperature::run(a),
+        Command::Assess(a) => commands::assess::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -84,6 +84,23 @@ pub const CALIBRATED_SETTLING_DIAMETER_TABLE4_M: f64 = 5.333e-4;
 /// The readings of the JSCE F 522 test (h).
 pub const READING_TIMES_H: [f64; 5] = [1.0, 3.0, 6.0, 12.0, 24.0];
 
+/// Bleeding readings (hour, percent) keyed by the hour ("1", "3", ...).
+pub fn readings_by_hour(readings: &[(f64, f64)]) -> std::collections::BTreeMap<String, f64> {
+    readings.iter().map(|&(h, b)| (format!("{h}"), b)).collect()
+}
+
+/// The paper's Table 7 value (percent) of a case and rheology history.
+pub fn paper_table7_percent(case: &str, h: ViscosityHistory) -> Option<f64> {
+    paper()
+        .bleeding_simulated
+        .iter()
+        .find(|s| s.case.eq_ignore_ascii_case(case))
+        .map(|s| match h {
+            ViscosityHistory::TimeDependent => s.time_dependent_percent,
+            ViscosityHistory::Constant => s.constant_viscosity_percent,
+        })
+}
+
 /// Cement concentration of the bottom third relative to the top third after 24 h
 /// (percent), as quoted in issue 4 for `case` (Case-1 +22 %, Case-2 +8 %); `None`
 /// for other cases.
@@ -126,6 +143,7 @@ pub enum Bleed1dError {
 
 /// Which rheology the slurry follows during the test.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum ViscosityHistory {
     /// Table 8 parameters at 0, 30 and 60 min, linear in between, held at the 60 min
@@ -165,7 +183,7 @@ pub fn paper_source(
         ViscosityHistory::Constant => {
             params[0]
                 .validate()
-                .map_err(|message| SourceError::Params { index: 0, message })?;
+                .map_err(|error| SourceError::Params { index: 0, error })?;
             Box::new(ConstantSource(params[0]))
         }
         ViscosityHistory::TimeDependent => Box::new(PiecewiseLinearSource::new(

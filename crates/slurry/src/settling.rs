@@ -283,20 +283,38 @@ impl Hindrance {
     }
 
     /// Check the ranges; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SettlingError> {
         let m = self.max_packing();
         if !(m > 0.0 && m <= 1.0) {
-            return Err(format!("max packing fraction = {m}: must be in (0, 1]"));
+            return Err(SettlingError::MaxPacking(m));
         }
         if let Self::RichardsonZaki { exponent, .. } = *self {
             if !(exponent >= 0.0 && exponent.is_finite()) {
-                return Err(format!(
-                    "Richardson-Zaki exponent = {exponent}: must be >= 0"
-                ));
+                return Err(SettlingError::Exponent(exponent));
             }
         }
         Ok(())
     }
+}
+
+/// A settling parameter out of its range.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum SettlingError {
+    /// The maximum packing fraction is not in (0, 1].
+    #[error("max packing fraction = {0}: must be in (0, 1]")]
+    MaxPacking(f64),
+    /// The Richardson–Zaki exponent is negative or not finite.
+    #[error("Richardson-Zaki exponent = {0}: must be >= 0")]
+    Exponent(f64),
+    /// The critical yield number is not > 0.
+    #[error("critical yield number = {0}: must be > 0")]
+    CriticalYieldNumber(f64),
+    /// The column radius is not > 0.
+    #[error("column radius (m) = {0}: must be > 0")]
+    ColumnRadius(f64),
+    /// Gravity is not > 0.
+    #[error("gravity = {0}: must be > 0")]
+    Gravity(f64),
 }
 
 /// When the yield stress stops the drift.
@@ -321,17 +339,17 @@ pub enum ArrestCriterion {
 
 impl ArrestCriterion {
     /// Check the ranges; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SettlingError> {
         match *self {
             Self::None => Ok(()),
             Self::ParticleYield {
                 critical_yield_number: y,
             } => (y > 0.0 && y.is_finite())
                 .then_some(())
-                .ok_or_else(|| format!("critical yield number = {y}: must be > 0")),
+                .ok_or(SettlingError::CriticalYieldNumber(y)),
             Self::WallPlug { column_radius_m: r } => (r > 0.0 && r.is_finite())
                 .then_some(())
-                .ok_or_else(|| format!("column radius (m) = {r}: must be > 0")),
+                .ok_or(SettlingError::ColumnRadius(r)),
         }
     }
 
@@ -456,11 +474,11 @@ impl StokesDrift {
     }
 
     /// Check the ranges; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SettlingError> {
         self.hindrance.validate()?;
         self.arrest.validate()?;
         if !(self.gravity_m_s2 > 0.0 && self.gravity_m_s2.is_finite()) {
-            return Err(format!("gravity = {}: must be > 0", self.gravity_m_s2));
+            return Err(SettlingError::Gravity(self.gravity_m_s2));
         }
         Ok(())
     }

@@ -3,9 +3,10 @@
 use anyhow::{bail, Result};
 use clap::Args;
 use mps_core::cases::dambreak::{front, DamBreakConfig};
-use mps_core::runner::{run as run_sim, Probe};
+use mps_core::runner::{run as run_sim, Probe, RunStats};
 use mps_core::step_info::StepInfo;
 use mps_core::{Simulation, SolverParams};
+use serde::Serialize;
 use serde_json::{json, Value};
 
 /// Arguments of `bench`.
@@ -49,6 +50,73 @@ impl<const D: usize> Probe<D> for Steps {
     }
 }
 
+/// Share of the wall time of each solver phase (percent).
+#[derive(Serialize)]
+struct TimeSplitPercent {
+    neighbour: f64,
+    assembly: f64,
+    ppe: f64,
+    viscous: f64,
+    rest: f64,
+}
+
+/// What every bench case reports.
+#[derive(Serialize)]
+struct BenchCore {
+    case: String,
+    particles: usize,
+    steps: u64,
+    wall_time_s: f64,
+    particle_steps_per_s: f64,
+    ppe_iterations_mean: f64,
+    viscous_iterations_mean: f64,
+    threads: usize,
+    time_split_percent: TimeSplitPercent,
+}
+
+impl BenchCore {
+    fn new(name: &str, particles: usize, stats: &RunStats) -> Self {
+        let t = &stats.timings;
+        let total = t.total().max(1e-12);
+        Self {
+            case: name.to_string(),
+            particles,
+            steps: stats.steps,
+            wall_time_s: stats.wall_time_s,
+            particle_steps_per_s: particles as f64 * stats.steps as f64 / stats.wall_time_s,
+            ppe_iterations_mean: stats.ppe_iterations_mean,
+            viscous_iterations_mean: stats.viscous_iterations_mean,
+            threads: rayon::current_num_threads(),
+            time_split_percent: TimeSplitPercent {
+                neighbour: 100.0 * t.neighbour_s / total,
+                assembly: 100.0 * t.assembly_s / total,
+                ppe: 100.0 * t.ppe_s / total,
+                viscous: 100.0 * t.viscous_s / total,
+                rest: 100.0 * t.rest_s / total,
+            },
+        }
+    }
+}
+
+/// A dam-break bench case.
+#[derive(Serialize)]
+struct DamBreakBench {
+    #[serde(flatten)]
+    core: BenchCore,
+    ppe_rel_tol: f64,
+    final_front_m: f64,
+}
+
+/// A flow-test bench case.
+#[derive(Serialize)]
+struct FlowBench {
+    #[serde(flatten)]
+    core: BenchCore,
+    fluid_particles: usize,
+    spread_mm: f64,
+    stop_time_s: Option<f64>,
+}
+
 fn measure<const D: usize>(
     name: &str,
     mut sim: Simulation<D>,
@@ -61,28 +129,11 @@ fn measure<const D: usize>(
         pb.set_position((f * 1000.0) as u64)
     })?;
     pb.finish_and_clear();
-    let n = sim.particles.len();
-    let t = &stats.timings;
-    let total = t.total().max(1e-12);
-    Ok(json!({
-        "case": name,
-        "particles": n,
-        "steps": stats.steps,
-        "wall_time_s": stats.wall_time_s,
-        "particle_steps_per_s": n as f64 * stats.steps as f64 / stats.wall_time_s,
-        "ppe_iterations_mean": stats.ppe_iterations_mean,
-        "viscous_iterations_mean": stats.viscous_iterations_mean,
-        "ppe_rel_tol": sim.params.ppe.rel_tol,
-        "final_front_m": front(&sim),
-        "threads": rayon::current_num_threads(),
-        "time_split_percent": {
-            "neighbour": 100.0 * t.neighbour_s / total,
-            "assembly": 100.0 * t.assembly_s / total,
-            "ppe": 100.0 * t.ppe_s / total,
-            "viscous": 100.0 * t.viscous_s / total,
-            "rest": 100.0 * t.rest_s / total,
-        },
-    }))
+    Ok(serde_json::to_value(DamBreakBench {
+        core: BenchCore::new(name, sim.particles.len(), &stats),
+        ppe_rel_tol: sim.params.ppe.rel_tol,
+        final_front_m: front(&sim),
+    })?)
 }
 
 /// The peer case: MPS-Basic's 2-D dam break at l0 = 2.5 mm, fixed Δt = 1e-4 s.
@@ -142,30 +193,13 @@ fn flow_case(name: &str, full: bool, quiet: bool) -> Result<Value> {
         pb.set_position((f * 1000.0) as u64)
     })?;
     pb.finish_and_clear();
-    let stats = &out.stats;
     let n = out.setup.fluid_particles + out.setup.wall_particles;
-    let t = &stats.timings;
-    let total = t.total().max(1e-12);
-    Ok(json!({
-        "case": name,
-        "particles": n,
-        "fluid_particles": out.setup.fluid_particles,
-        "steps": stats.steps,
-        "wall_time_s": stats.wall_time_s,
-        "particle_steps_per_s": n as f64 * stats.steps as f64 / stats.wall_time_s,
-        "ppe_iterations_mean": stats.ppe_iterations_mean,
-        "viscous_iterations_mean": stats.viscous_iterations_mean,
-        "spread_mm": out.result.spread_m * 1e3,
-        "stop_time_s": out.result.stop_time_s,
-        "threads": rayon::current_num_threads(),
-        "time_split_percent": {
-            "neighbour": 100.0 * t.neighbour_s / total,
-            "assembly": 100.0 * t.assembly_s / total,
-            "ppe": 100.0 * t.ppe_s / total,
-            "viscous": 100.0 * t.viscous_s / total,
-            "rest": 100.0 * t.rest_s / total,
-        },
-    }))
+    Ok(serde_json::to_value(FlowBench {
+        core: BenchCore::new(name, n, &out.stats),
+        fluid_particles: out.setup.fluid_particles,
+        spread_mm: out.result.spread_m * 1e3,
+        stop_time_s: out.result.stop_time_s,
+    })?)
 }
 
 /// Entry point.

@@ -1,15 +1,15 @@
 //! `slurry-mps flow`: the JHS A 313 cylinder flow test of a slurry.
 
-use crate::common::{drive, load_config, merge, stats_json, write_csv, write_summary, SimOpts};
+use crate::common::{drive, load_config, write_csv, write_summary, RunSummary, SimOpts, WithRun};
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use mps_core::params::WallSlip;
 use mps_core::SolverParams;
-use serde_json::json;
 use slurry::flow_test::{self, FlowProbe, FlowTestConfig, Symmetry};
 use slurry::mix::paper_case;
 use slurry::paper::paper;
 use slurry::rheology::{AgeingSource, PiecewiseLinearSource, RheologyParams, ViscosityLaw};
+use slurry::study::{FlowCase, FlowSummary};
 
 /// Arguments of `flow`.
 #[derive(Args)]
@@ -219,8 +219,7 @@ fn flow<const D: usize>(a: &FlowArgs) -> Result<()> {
     let case = configure(a, cfg.case)?;
     let (mut sim, setup) = flow_test::build::<D>(&case, &solver)?;
     let mut probe = FlowProbe::new(&setup, case.stop, case.rheology.critical_shear_rate_per_s);
-    let label = format!("flow {D}D");
-    let stats = drive(&mut sim, &mut probe, opts, &label)?;
+    let stats = drive(&mut sim, &mut probe, opts, &format!("flow {D}D"))?;
     if probe.reached_plate_edge {
         bail!(
             "the slurry reached the edge of the plate (radius {:.0} mm) at t = {:.3} s: \
@@ -230,63 +229,15 @@ fn flow<const D: usize>(a: &FlowArgs) -> Result<()> {
         );
     }
     let res = probe.result().context("no samples recorded")?;
-    let mm = |m: f64| m * 1e3;
-    let rc = if D == 3 {
-        case.roussel_coussot_diameter_m(setup.sample_volume).map(mm)
-    } else {
-        case.heap_half_length_m(setup.sample_volume)
-            .map(|l| mm(2.0 * l))
+    let from = FlowCase {
+        case: a.case.clone(),
+        age_min: a.age,
+        temperature_c: a.temperature,
     };
-    let measured = a.case.as_ref().and_then(|c| {
-        paper()
-            .flow_measurements_for(c)
-            .find(|m| Some(m.age_min) == a.age)
-            .map(|m| m.spread_mm)
-    });
-    let mut v = json!({
-        "dim": D,
-        "spread_mm": mm(res.spread_m),
-        "spread_x_mm": mm(res.spread_x_m),
-        "spread_y_mm": if D == 3 { json!(mm(res.spread_y_m)) } else { json!(null) },
-        "spread_equivalent_mm": mm(res.spread_eq_m),
-        "stopped": res.stop_time_s.is_some(),
-        "stop_time_s": res.stop_time_s,
-        "center_height_mm": mm(res.center_height_m),
-        "max_front_shear_rate_per_s": res.max_front_shear_rate_per_s,
-        "flowing_fraction_end": res.flowing_fraction_end,
-        "end_time_s": sim.time_s,
-        "fluid_particles": setup.fluid_particles,
-        "wall_particles": setup.wall_particles,
-        "particle_size_mm": mm(setup.spacing_m),
-        "model_fraction": setup.model_fraction,
-        "sample_volume_m3": if D == 3 { json!(setup.sample_volume) } else { json!(null) },
-        "plate_radius_mm": mm(setup.plate_radius_m),
-        "lift_end_s": setup.lift_end_s,
-        "analytic_stop_spread_mm": rc,
-        "analytic_stop_reference": if D == 3 {
-            "Roussel & Coussot (2005) thin-layer stop solution"
-        } else {
-            "Liu & Mei (1989) plane heap, 2 L"
-        },
-        "measured_spread_mm": measured,
-        "case": a.case,
-        "age_min": a.age,
-        "temperature_c": a.temperature,
-        "equivalent_age_min": a.age.map(|m| a.temperature.map_or(Ok(m), |t| {
-            slurry::temperature::equivalent_age_min(m, t)
-        })).transpose()?,
-        "yield_stress_pa": case.rheology.yield_stress_pa,
-        "plastic_viscosity_pa_s": case.rheology.plastic_viscosity_pa_s,
-        "critical_shear_rate_per_s": case.rheology.critical_shear_rate_per_s,
-        "law": case.law.name(),
-        "density_kg_m3": case.density_kg_m3,
-        "lift_speed_mm_s": mm(case.lift_speed_m_s),
-        "stop_rule": {
-            "speed_mm_s": mm(case.stop.speed_m_s),
-            "hold_s": case.stop.hold_s,
-        },
-    });
-    merge(&mut v, stats_json(&stats, sim.particles.len(), sim.step));
+    let v = WithRun {
+        summary: FlowSummary::new::<D>(&from, &case, &setup, &res, sim.time_s)?,
+        run: RunSummary::new(&stats, sim.particles.len(), sim.step),
+    };
     let out = opts.out_dir();
     write_csv(
         out,
@@ -310,11 +261,15 @@ fn flow<const D: usize>(a: &FlowArgs) -> Result<()> {
         sim.step,
         stats.wall_time_s
     );
-    if let Some(d) = rc {
+    if let Some(d) = v.summary.analytic_stop_spread_mm {
         println!("analytic stop spread (yield-stress limit): {d:.1} mm");
     }
-    if let Some(m) = measured {
+    if let Some(m) = v.summary.measured_spread_mm {
         println!("measured (paper): {m:.0} mm");
     }
     Ok(())
+}
+
+fn mm(m: f64) -> f64 {
+    m * 1e3
 }

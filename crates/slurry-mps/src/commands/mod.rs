@@ -11,4 +11,5 @@ pub mod mix;
 pub mod montecarlo;
 pub mod reproduce;
 pub mod sensitivity;
+pub mod temperature;
 pub mod validate;

@@ -1,11 +1,11 @@
 //! `slurry-mps validate <case>`: the solver against references produced by others.
 
-use crate::common::{drive, load_config, merge, stats_json, write_csv, write_summary, SimOpts};
+use crate::common::{drive, load_config, write_csv, write_summary, RunSummary, SimOpts, WithRun};
 use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
 use mps_core::cases::{dambreak, hydrostatic, poiseuille};
 use mps_core::SolverParams;
-use serde_json::json;
+use serde::Serialize;
 
 /// Arguments of `validate`.
 #[derive(Args)]
@@ -47,6 +47,60 @@ enum Case {
         #[command(flatten)]
         sim: SimOpts,
     },
+}
+
+/// One point of the dam-break front against Martin & Moyce.
+#[derive(Serialize)]
+struct FrontPoint {
+    #[serde(rename = "T")]
+    t: f64,
+    #[serde(rename = "Z_measured")]
+    z_measured: f64,
+    #[serde(rename = "Z_simulated")]
+    z_simulated: f64,
+    error_percent: f64,
+}
+
+/// Summary of the dam break.
+#[derive(Serialize)]
+struct DamBreakSummary {
+    case: &'static str,
+    dim: usize,
+    spacing_m: f64,
+    column_width_m: f64,
+    max_front_error_percent: f64,
+    #[serde(rename = "compared_up_to_T")]
+    compared_up_to_t: f64,
+    comparison: Vec<FrontPoint>,
+    final_front_m: Option<f64>,
+}
+
+/// Summary of the hydrostatic column.
+#[derive(Serialize)]
+struct HydrostaticSummary {
+    case: &'static str,
+    dim: usize,
+    spacing_m: f64,
+    pressure_error_percent: f64,
+    wall_pressure_error_percent: f64,
+    surface_level_m: f64,
+    final_max_speed_m_s: f64,
+    kinetic_energy_max_j: f64,
+    kinetic_energy_final_j: f64,
+}
+
+/// Summary of the Bingham Poiseuille flow.
+#[derive(Serialize)]
+struct PoiseuilleSummary {
+    case: &'static str,
+    spacing_m: f64,
+    viscosity_ratio: f64,
+    film: bool,
+    half_width_mm: f64,
+    l2_error_percent: f64,
+    l2_error_vs_ideal_bingham_percent: f64,
+    cross_flow_ratio: f64,
+    dt_mean_s: f64,
 }
 
 /// Entry point.
@@ -111,20 +165,28 @@ fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
         &["t_s", "front_m", "T", "Z"],
         &rows,
     )?;
-    let mut summary = json!({
-        "case": "dambreak",
-        "dim": D,
-        "spacing_m": solver.spacing,
-        "column_width_m": a,
-        "max_front_error_percent": cmp.max_front_error_percent,
-        "compared_up_to_T": case.compare_up_to_t,
-        "comparison": cmp.points.iter().map(|p| json!({"T": p.0, "Z_measured": p.1, "Z_simulated": p.2, "error_percent": p.3})).collect::<Vec<_>>(),
-        "final_front_m": probe.series.last().map(|x| x.1),
-    });
-    merge(
-        &mut summary,
-        stats_json(&stats, sim.particles.len(), sim.step),
-    );
+    let summary = WithRun {
+        summary: DamBreakSummary {
+            case: "dambreak",
+            dim: D,
+            spacing_m: solver.spacing,
+            column_width_m: a,
+            max_front_error_percent: cmp.max_front_error_percent,
+            compared_up_to_t: case.compare_up_to_t,
+            comparison: cmp
+                .points
+                .iter()
+                .map(|p| FrontPoint {
+                    t: p.0,
+                    z_measured: p.1,
+                    z_simulated: p.2,
+                    error_percent: p.3,
+                })
+                .collect(),
+            final_front_m: probe.series.last().map(|x| x.1),
+        },
+        run: RunSummary::new(&stats, sim.particles.len(), sim.step),
+    };
     write_summary(opts.out_dir(), &summary)?;
     println!(
         "Dam break {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall",
@@ -175,21 +237,20 @@ fn hydro<const D: usize>(opts: &SimOpts) -> Result<()> {
         &["depth_m", "pressure_pa", "exact_pa"],
         &rows,
     )?;
-    let mut summary = json!({
-        "case": "hydrostatic",
-        "dim": D,
-        "spacing_m": solver.spacing,
-        "pressure_error_percent": res.pressure_error_percent,
-        "wall_pressure_error_percent": res.wall_pressure_error_percent,
-        "surface_level_m": res.surface_level_m,
-        "final_max_speed_m_s": res.final_max_speed_m_s,
-        "kinetic_energy_max_j": res.kinetic_energy_max_j,
-        "kinetic_energy_final_j": res.kinetic_energy_final_j,
-    });
-    merge(
-        &mut summary,
-        stats_json(&stats, sim.particles.len(), sim.step),
-    );
+    let summary = WithRun {
+        summary: HydrostaticSummary {
+            case: "hydrostatic",
+            dim: D,
+            spacing_m: solver.spacing,
+            pressure_error_percent: res.pressure_error_percent,
+            wall_pressure_error_percent: res.wall_pressure_error_percent,
+            surface_level_m: res.surface_level_m,
+            final_max_speed_m_s: res.final_max_speed_m_s,
+            kinetic_energy_max_j: res.kinetic_energy_max_j,
+            kinetic_energy_final_j: res.kinetic_energy_final_j,
+        },
+        run: RunSummary::new(&stats, sim.particles.len(), sim.step),
+    };
     write_summary(opts.out_dir(), &summary)?;
     println!(
         "Hydrostatic column {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall",
@@ -247,21 +308,20 @@ fn pois(opts: &SimOpts, ratio: Option<f64>, film: bool, half_width_mm: Option<f6
         &rows,
     )?;
     let dt_mean = case.end_time / sim.step.max(1) as f64;
-    let mut summary = json!({
-        "case": "poiseuille",
-        "spacing_m": solver.spacing,
-        "viscosity_ratio": case.viscosity_ratio,
-        "film": case.free_surface,
-        "half_width_mm": case.half_width * 1e3,
-        "l2_error_percent": res.l2_error_percent,
-        "l2_error_vs_ideal_bingham_percent": res.l2_error_vs_ideal_bingham_percent,
-        "cross_flow_ratio": res.cross_flow_ratio,
-        "dt_mean_s": dt_mean,
-    });
-    merge(
-        &mut summary,
-        stats_json(&stats, sim.particles.len(), sim.step),
-    );
+    let summary = WithRun {
+        summary: PoiseuilleSummary {
+            case: "poiseuille",
+            spacing_m: solver.spacing,
+            viscosity_ratio: case.viscosity_ratio,
+            film: case.free_surface,
+            half_width_mm: case.half_width * 1e3,
+            l2_error_percent: res.l2_error_percent,
+            l2_error_vs_ideal_bingham_percent: res.l2_error_vs_ideal_bingham_percent,
+            cross_flow_ratio: res.cross_flow_ratio,
+            dt_mean_s: dt_mean,
+        },
+        run: RunSummary::new(&stats, sim.particles.len(), sim.step),
+    };
     write_summary(opts.out_dir(), &summary)?;
     println!(
         "Bingham Poiseuille, mu_y/eta = {}, l0 = {} m, {} steps (mean dt {:.3e} s), {:.1} s wall",

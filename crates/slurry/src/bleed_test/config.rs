@@ -59,6 +59,7 @@ pub enum BleedTestError {
 
 /// Which particle densities the three phases carry.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum DensityChoice {
     /// The paper's scaled Table 4 values: water 1000, cement 2849, bentonite 1093 kg/m³
@@ -412,11 +413,11 @@ impl BleedTestConfig {
         }
         if let Some(r) = &self.rheology_override {
             r.validate()
-                .map_err(|m| bad("rheology_override", r.yield_stress_pa, m))?;
+                .map_err(|m| bad("rheology_override", r.yield_stress_pa, m.to_string()))?;
         }
         self.drift()
             .validate()
-            .map_err(|m| bad("drift law", 0.0, m))?;
+            .map_err(|m| bad("drift law", 0.0, m.to_string()))?;
         Ok(())
     }
 

@@ -15,13 +15,17 @@
 //! * [`setup`]: the column in its bag and the phase assignment;
 //! * [`drift`]: the settling / exchange step ([`DriftStepper`]);
 //! * [`measure`]: profile, bleeding layer (mean + 2σ), Wb, Br, cement bottom vs top;
-//! * [`run`]: the driver loop ([`run_bleed`]).
+//! * [`options`]: the case and overrides of a run ([`BleedOptions`]);
+//! * [`run`]: the driver loop ([`run_bleed`]);
+//! * [`summary`]: the summary of a run ([`BleedSummary`]).
 
 pub mod config;
 pub mod drift;
 pub mod measure;
+pub mod options;
 pub mod run;
 pub mod setup;
+pub mod summary;
 
 pub use config::{
     BleedTestConfig, BleedTestError, DensityChoice, FractionNeighbourhood, SolverDensity,
@@ -29,5 +33,7 @@ pub use config::{
 };
 pub use drift::{DriftStepStats, DriftStepper};
 pub use measure::{BleedMeasure, ProfileBin};
+pub use options::{BleedOptions, SolidsSettling};
 pub use run::{run_bleed, BleedOutcome, BleedRunOptions};
 pub use setup::{assign_phases, assign_phases_layered, build, phase_counts, BleedSetup};
+pub use summary::{BleedMeasured, BleedSummary, OneDTwin};

@@ -181,7 +181,7 @@ impl FlowTestConfig {
         )?;
         self.rheology
             .validate()
-            .map_err(|m| ParamError::new("rheology", "", &m))?;
+            .map_err(|m| ParamError::new("rheology", "", &m.to_string()))?;
         check_range("lift_speed_m_s", self.lift_speed_m_s, 0.0, 100.0, false)?;
         check_range("lift_ramp_s", self.lift_ramp_s, 0.0, 10.0, true)?;
         check_range("gravity_m_s2", self.gravity_m_s2, 0.0, 100.0, false)?;

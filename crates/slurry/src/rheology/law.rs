@@ -1,6 +1,19 @@
 //! Constitutive laws μ(γ̇) of a yield-stress slurry.
 
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A rheological parameter out of its range.
+#[derive(Clone, Debug, Error, PartialEq)]
+#[error("{field} = {value}: must be {allowed}")]
+pub struct RheologyError {
+    /// The parameter, with its unit.
+    pub field: &'static str,
+    /// The value given.
+    pub value: f64,
+    /// The allowed range.
+    pub allowed: &'static str,
+}
 
 /// Parameters of a (generalised) Bingham fluid at one material age. SI units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -38,8 +51,14 @@ impl RheologyParams {
     }
 
     /// Check the ranges; the error names the field.
-    pub fn validate(&self) -> Result<(), String> {
-        let bad = |f: &str, v: f64, a: &str| Err(format!("{f} = {v}: must be {a}"));
+    pub fn validate(&self) -> Result<(), RheologyError> {
+        let bad = |field: &'static str, value: f64, allowed: &'static str| {
+            Err(RheologyError {
+                field,
+                value,
+                allowed,
+            })
+        };
         if !(self.yield_stress_pa >= 0.0 && self.yield_stress_pa.is_finite()) {
             return bad("yield stress (Pa)", self.yield_stress_pa, ">= 0");
         }
@@ -194,11 +213,19 @@ mod tests {
         let mut p = RheologyParams::default();
         assert!(p.validate().is_ok());
         p.plastic_viscosity_pa_s = 0.0;
-        assert!(p.validate().unwrap_err().contains("plastic viscosity"));
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("plastic viscosity"));
         p = RheologyParams {
             yield_stress_pa: -1.0,
             ..Default::default()
         };
-        assert!(p.validate().unwrap_err().contains("yield stress"));
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("yield stress"));
     }
 }

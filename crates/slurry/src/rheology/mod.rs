@@ -24,7 +24,7 @@
 pub mod law;
 pub mod source;
 
-pub use law::{RheologyParams, ViscosityLaw};
+pub use law::{RheologyError, RheologyParams, ViscosityLaw};
 pub use source::{AgeingSource, ConstantSource, PiecewiseLinearSource, SourceError};
 
 use mps_core::rheology::Rheology;

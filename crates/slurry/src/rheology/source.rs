@@ -5,7 +5,7 @@
 //! updating" between measured ages). Fitted laws (Eq. 9 stretched exponential,
 //! linear structural build-up) implement the same trait in the ageing module.
 
-use super::law::RheologyParams;
+use super::law::{RheologyError, RheologyParams};
 use thiserror::Error;
 
 /// A bad ageing source.
@@ -30,12 +30,12 @@ pub enum SourceError {
         prev_s: f64,
     },
     /// A parameter set out of range.
-    #[error("parameter set {index}: {message}")]
+    #[error("parameter set {index}: {error}")]
     Params {
         /// Index of the set.
         index: usize,
         /// What is wrong.
-        message: String,
+        error: RheologyError,
     },
 }
 
@@ -99,7 +99,7 @@ impl PiecewiseLinearSource {
         }
         for (i, p) in params.iter().enumerate() {
             p.validate()
-                .map_err(|message| SourceError::Params { index: i, message })?;
+                .map_err(|error| SourceError::Params { index: i, error })?;
         }
         Ok(Self { ages_s, params })
     }

@@ -5,6 +5,41 @@
 //! and returns a typed, `Serialize` result whose JSON is the command's `summary.json`.
 //! Rendering (tables, figures, report pages) is not here: it belongs to the caller.
 
+mod assess;
+mod bleed1d;
+mod fast_error;
+mod flow_summary;
+mod montecarlo;
+mod paper_ranges;
 mod progress;
+mod sensitivity;
+mod spot_check;
+mod stats_summary;
+mod temperature;
+mod uncertainty_options;
 
+pub use assess::{
+    assess, case_from_spreads, AssessFile, AssessOptions, AssessStudy, AssessUncertainty,
+    BleedingPoint, Continuation, Criteria, InvertedPoint, RheologyAssumptions, SpreadPoint,
+};
+pub use bleed1d::{
+    bleed1d_compare, bleed1d_run, Bleed1dCalibration, Bleed1dComparison, Bleed1dOptions,
+    Bleed1dRunSummary, Bleed1dSetup, DiameterSensitivity, MeasuredBleeding,
+};
+pub use fast_error::FastStudyError;
+pub use flow_summary::{FlowCase, FlowSummary, StopRuleSummary};
+pub use montecarlo::{
+    montecarlo_study, paper_setup, CaseSummary, MonteCarloOptions, MonteCarloStudy,
+};
+pub use paper_ranges::paper_sensitivity_range;
 pub use progress::{no_progress, Progress, ProgressEvent};
+pub use sensitivity::{
+    comparison, sensitivity_study, ComparisonRow, MinusPlus, SensitivityFlowModel,
+    SensitivityOptions, SensitivityStudy,
+};
+pub use spot_check::{spot_checks, SpotCheck};
+pub use stats_summary::StatsSummary;
+pub use temperature::{
+    case_at_temperature, temperature_study, TemperatureOptions, TemperatureRow, TemperatureStudy,
+};
+pub use uncertainty_options::{arrhenius_of, UncertaintyOptions, DEFAULT_MC_CELLS};

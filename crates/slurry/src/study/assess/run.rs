@@ -1,0 +1,377 @@
+//! The screening of a new mix as named stages: calibrate the settling diameter,
+//! predict at the temperature, sample the uncertainty, judge against the criteria.
+
+use super::case::case_from_spreads;
+use super::input::{AssessFile, Continuation, Criteria, SpreadPoint};
+use crate::bleed1d::{calibrate, CALIBRATED_SETTLING_DIAMETER_M};
+use crate::mix::{paper_case, Mix};
+use crate::paper::paper;
+use crate::rheology::AgeingSource;
+use crate::study::fast_error::{invalid, FastStudyError};
+use crate::study::progress::{Progress, ProgressEvent};
+use crate::study::stats_summary::StatsSummary;
+use crate::study::uncertainty_options::UncertaintyOptions;
+use crate::temperature::{check_temperature_c, AtTemperature, EquivalentAge};
+use crate::uncertainty::{
+    analytic_spread_mm, bleeding_diameter_exponent, bleeding_fast, probability, run_monte_carlo,
+    working_time_min, CaseModel, Probability, UncertaintySpec,
+};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Options of the screening (beside the input file).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
+pub struct AssessOptions {
+    /// Temperature of the slurry from mixing to placement and during the bleeding
+    /// test (°C, -10 to 60; default 20, the laboratory's).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "C", default_value_t = AssessOptions::default().temperature, allow_negative_numbers = true))]
+    pub temperature: f64,
+    /// Monte Carlo samples of the uncertainty (default 2000; 0 = no uncertainty).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "N", default_value_t = AssessOptions::default().samples))]
+    pub samples: u64,
+    /// Seed of the Monte Carlo.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "S", default_value_t = AssessOptions::default().seed))]
+    pub seed: u64,
+    /// The input uncertainty.
+    #[cfg_attr(feature = "clap", command(flatten))]
+    pub unc: UncertaintyOptions,
+}
+
+impl Default for AssessOptions {
+    fn default() -> Self {
+        Self {
+            temperature: 20.0,
+            samples: 2000,
+            seed: 1,
+            unc: UncertaintyOptions::default(),
+        }
+    }
+}
+
+/// The yield stress inverted from one measured spread.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct InvertedPoint {
+    /// Age (min).
+    pub age_min: f64,
+    /// Measured spread (mm).
+    pub spread_mm: f64,
+    /// Inverted yield stress (Pa).
+    pub yield_stress_pa: f64,
+    /// Assumed plastic viscosity (Pa·s).
+    pub plastic_viscosity_pa_s: f64,
+    /// Assumed critical shear rate (1/s).
+    pub critical_shear_rate_per_s: f64,
+}
+
+/// The uncertainty of the predictions (Monte Carlo).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AssessUncertainty {
+    /// Samples.
+    pub samples: u64,
+    /// Seed.
+    pub seed: u64,
+    /// Wall time (s).
+    pub wall_time_s: f64,
+    /// 24 h bleeding (percent).
+    pub bleeding_percent: StatsSummary,
+    /// Spread at placement (mm).
+    pub spread_at_placement_mm: StatsSummary,
+    /// Working time (min).
+    pub working_time_min: StatsSummary,
+    /// P(bleeding below its limit).
+    pub p_bleeding_ok: Probability,
+    /// P(spread at placement at least its minimum).
+    pub p_spread_ok: Probability,
+    /// P(both).
+    pub p_pass: Probability,
+    /// The uncertainty spec.
+    pub spec: UncertaintySpec,
+    /// The sampled 24 h bleeding (percent), for a histogram.
+    #[serde(skip)]
+    pub bleeding_samples: Vec<f64>,
+}
+
+/// Result of the screening (the `assess` summary.json).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AssessStudy {
+    /// The mix.
+    pub mix: Mix,
+    /// Its density (kg/m³).
+    pub density_kg_m3: f64,
+    /// Temperature (°C).
+    pub temperature_c: f64,
+    /// Arrhenius rate factor against 20 °C.
+    pub rate_factor: Option<f64>,
+    /// The yield stress of each measured spread.
+    pub inverted_rheology: Vec<InvertedPoint>,
+    /// How the rheology was inverted.
+    pub inversion: &'static str,
+    /// Working time (min); `None` if the spread stays above the threshold.
+    pub working_time_min: Option<f64>,
+    /// The working time lies beyond the data (not reached).
+    pub working_time_beyond_data: bool,
+    /// The working time lies beyond the last measurement (extrapolated).
+    pub working_time_extrapolated: bool,
+    /// Lower bound of a working time beyond the data (min).
+    pub working_time_at_least_min: Option<f64>,
+    /// Analytic spread at placement (mm).
+    pub spread_at_placement_mm: f64,
+    /// 24 h bleeding (percent, 1-D model).
+    pub bleeding_rate_percent: f64,
+    /// Calibrated settling diameter (µm).
+    pub settling_diameter_um: f64,
+    /// Where the settling diameter comes from.
+    pub settling_diameter_provenance: String,
+    /// The criteria.
+    pub criteria: Criteria,
+    /// The spread criterion holds.
+    pub spread_ok: bool,
+    /// The bleeding criterion holds.
+    pub bleeding_ok: bool,
+    /// Both hold.
+    pub pass: bool,
+    /// The uncertainty (None without samples).
+    pub uncertainty: Option<AssessUncertainty>,
+    /// Cells of the 1-D model.
+    pub cells: usize,
+    /// Wall time (s).
+    pub wall_time_s: f64,
+}
+
+/// The calibrated settling diameter and what it was calibrated on.
+struct Calibrated {
+    diameter_m: f64,
+    target_percent: f64,
+    target_std_percent: f64,
+    diameter_exponent: f64,
+    provenance: String,
+}
+
+/// The case the diameter is calibrated on, its target and its provenance: the mix's own
+/// measured bleeding, else Case-1's measured bleeding through the same chain (analytic
+/// inversion of its spreads).
+fn calibration_case(
+    file: &AssessFile,
+    cells: usize,
+) -> Result<(CaseModel, f64, f64, String), FastStudyError> {
+    let d0 = CALIBRATED_SETTLING_DIAMETER_M;
+    if let Some(b) = file.bleeding {
+        let case = case_from_spreads(
+            &file.mix.name,
+            &file.mix,
+            &file.spread,
+            &file.rheology,
+            d0,
+            cells,
+        )?;
+        let prov = format!(
+            "calibrated on this mix's measured bleeding {} ± {} %",
+            b.rate_percent, b.std_percent
+        );
+        return Ok((case, b.rate_percent, b.std_percent, prov));
+    }
+    let p = paper();
+    let c1: Vec<SpreadPoint> = p
+        .flow_measurements_for("Case-1")
+        .map(|m| SpreadPoint {
+            age_min: m.age_min,
+            spread_mm: m.spread_mm,
+        })
+        .collect();
+    let m = p
+        .bleeding_measurement("Case-1")
+        .ok_or_else(|| invalid("no Case-1 bleeding in the paper data"))?;
+    let case = case_from_spreads(
+        "Case-1",
+        &paper_case("Case-1")?,
+        &c1,
+        &file.rheology,
+        d0,
+        cells,
+    )?;
+    let prov = format!(
+        "no bleeding measured: calibrated on Case-1's measured {} ± {} % through the same chain \
+         (Roussel-Coussot inversion of its spreads 245/215 mm, same eta and gamma_c)",
+        m.bleeding_rate_percent, m.std_percent
+    );
+    Ok((case, m.bleeding_rate_percent, m.std_percent, prov))
+}
+
+/// Stage 1: calibrate the settling diameter of the 1-D model.
+fn calibrate_diameter(file: &AssessFile, cells: usize) -> Result<Calibrated, FastStudyError> {
+    let (mut case, target, target_std, provenance) = calibration_case(file, cells)?;
+    let cal = calibrate(&case.bleed, &case.source, target)
+        .map_err(|e| invalid(format!("calibrating the settling diameter: {e}")))?;
+    case.bleed.settling_diameter_m = cal.settling_diameter_m;
+    Ok(Calibrated {
+        diameter_m: cal.settling_diameter_m,
+        target_percent: target,
+        target_std_percent: target_std,
+        diameter_exponent: bleeding_diameter_exponent(&case)?,
+        provenance,
+    })
+}
+
+/// The deterministic predictions at the temperature.
+struct Prediction {
+    clock: EquivalentAge,
+    working_time_min: Option<f64>,
+    working_time_lower_min: f64,
+    extrapolated: bool,
+    spread_at_placement_mm: f64,
+    bleeding_percent: f64,
+}
+
+/// Stage 2: working time, spread at placement and bleeding of `case` at `t_c`.
+fn predict(
+    case: &CaseModel,
+    file: &AssessFile,
+    spec: &UncertaintySpec,
+    t_c: f64,
+) -> Result<Prediction, FastStudyError> {
+    let clock = EquivalentAge::constant(spec.arrhenius, t_c)?;
+    let wt = working_time_min(
+        &case.source,
+        &clock,
+        case.density_kg_m3,
+        spec.threshold_mm,
+        spec.horizon_min,
+    );
+    let src = AtTemperature::new(&case.source, clock.clone());
+    let bleeding = bleeding_fast(&case.bleed, &src)?;
+    let ty_place = src
+        .params_at(file.criteria.placement_age_min * 60.0)
+        .yield_stress_pa;
+    let last_age = file.spread.last().map_or(0.0, |s| s.age_min);
+    let lower = match file.rheology.after_last_measurement {
+        Continuation::Hold => clock.real_age_s(last_age * 60.0) / 60.0,
+        Continuation::Linear => spec.horizon_min,
+    };
+    let extrapolated =
+        wt.is_some_and(|w| clock.equivalent_age_s(w * 60.0) > last_age * 60.0 + 1e-6);
+    Ok(Prediction {
+        working_time_min: wt,
+        working_time_lower_min: lower,
+        extrapolated,
+        spread_at_placement_mm: analytic_spread_mm(case.density_kg_m3, ty_place),
+        bleeding_percent: bleeding,
+        clock,
+    })
+}
+
+/// Stage 3: the Monte Carlo of the predictions and the probability of passing.
+fn sample_uncertainty(
+    case: &CaseModel,
+    spec: &UncertaintySpec,
+    crit: &Criteria,
+    samples: u64,
+    seed: u64,
+) -> Result<AssessUncertainty, FastStudyError> {
+    let run = run_monte_carlo(std::slice::from_ref(case), spec, samples, seed)?;
+    let b = run.bleeding(0);
+    let s = run.spread(0);
+    let w = run.working_time(0);
+    let p_both = probability(
+        b.iter()
+            .zip(&s)
+            .map(|(&x, &y)| x < crit.max_bleeding_percent && y >= crit.min_spread_mm),
+    );
+    Ok(AssessUncertainty {
+        samples,
+        seed,
+        wall_time_s: run.wall_time_s,
+        bleeding_percent: StatsSummary::of(&b),
+        spread_at_placement_mm: StatsSummary::of(&s),
+        working_time_min: StatsSummary::of(&w),
+        p_bleeding_ok: probability(b.iter().map(|&x| x < crit.max_bleeding_percent)),
+        p_spread_ok: probability(s.iter().map(|&x| x >= crit.min_spread_mm)),
+        p_pass: p_both,
+        spec: spec.clone(),
+        bleeding_samples: b,
+    })
+}
+
+fn stage(progress: Progress, fraction: f64, message: &str) {
+    progress(ProgressEvent {
+        fraction,
+        message: message.into(),
+    });
+}
+
+/// Screen the mix of `file` at the options' temperature: calibrate, predict, sample,
+/// judge.
+pub fn assess(
+    file: &AssessFile,
+    o: &AssessOptions,
+    progress: Progress,
+) -> Result<AssessStudy, FastStudyError> {
+    let start = Instant::now();
+    check_temperature_c("--temperature", o.temperature)?;
+    let mut spec = o.unc.spec(o.temperature)?;
+    spec.placement_age_min = file.criteria.placement_age_min;
+    spec.threshold_mm = o.unc.threshold;
+    let cells = o.unc.cells;
+    stage(progress, 0.0, "calibrating the settling diameter");
+    let cal = calibrate_diameter(file, cells)?;
+    spec.calibration_bleeding_percent = cal.target_percent;
+    spec.calibration_bleeding_std_percent = cal.target_std_percent;
+    spec.diameter_exponent = cal.diameter_exponent;
+    let case = case_from_spreads(
+        &file.mix.name,
+        &file.mix,
+        &file.spread,
+        &file.rheology,
+        cal.diameter_m,
+        cells,
+    )?;
+    stage(progress, 0.1, "predictions");
+    let pred = predict(&case, file, &spec, o.temperature)?;
+    let crit = file.criteria;
+    let spread_ok = pred.spread_at_placement_mm >= crit.min_spread_mm;
+    let bleeding_ok = pred.bleeding_percent < crit.max_bleeding_percent;
+    stage(progress, 0.2, "uncertainty");
+    let uncertainty = (o.samples > 0)
+        .then(|| sample_uncertainty(&case, &spec, &crit, o.samples, o.seed))
+        .transpose()?;
+    stage(progress, 1.0, "done");
+    let beyond = pred.working_time_min.is_none();
+    Ok(AssessStudy {
+        mix: file.mix.clone(),
+        density_kg_m3: case.density_kg_m3,
+        temperature_c: o.temperature,
+        rate_factor: pred.clock.constant_factor(),
+        inverted_rheology: inverted(&file.spread, &case),
+        inversion: "analytic Roussel-Coussot thin-layer stop solution per measured spread (vs 3-D MPS: -0.3 % at 15 Pa, -4.7 % at 10 Pa, -12.9 % at 5 Pa); the MPS inversion is `slurry-mps invert`",
+        working_time_min: pred.working_time_min,
+        working_time_beyond_data: beyond,
+        working_time_extrapolated: pred.extrapolated,
+        working_time_at_least_min: beyond.then_some(pred.working_time_lower_min),
+        spread_at_placement_mm: pred.spread_at_placement_mm,
+        bleeding_rate_percent: pred.bleeding_percent,
+        settling_diameter_um: cal.diameter_m * 1e6,
+        settling_diameter_provenance: cal.provenance,
+        criteria: crit,
+        spread_ok,
+        bleeding_ok,
+        pass: spread_ok && bleeding_ok,
+        uncertainty,
+        cells,
+        wall_time_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The measured spreads beside the rheology inverted from each.
+fn inverted(spreads: &[SpreadPoint], case: &CaseModel) -> Vec<InvertedPoint> {
+    spreads
+        .iter()
+        .zip(case.source.params())
+        .map(|(s, p)| InvertedPoint {
+            age_min: s.age_min,
+            spread_mm: s.spread_mm,
+            yield_stress_pa: p.yield_stress_pa,
+            plastic_viscosity_pa_s: p.plastic_viscosity_pa_s,
+            critical_shear_rate_per_s: p.critical_shear_rate_per_s,
+        })
+        .collect()
+}

@@ -109,8 +109,8 @@ mod tests {
     #[test]
     fn the_linear_continuation_keeps_the_last_slope_to_24_h() {
         let (ages, p) = inverted_history(1200.0, &spreads(), &RheologyAssumptions::default());
-        // 0, 60 min measured, then every 10 min from 70 min to 24 h: 2 + 137 points.
-        assert_eq!(ages.len(), 2 + 137);
+        // 0, 60 min measured, then every 10 min from 70 min to 1440 min: 2 + 138 points.
+        assert_eq!(ages.len(), 2 + 138);
         assert_eq!(*ages.last().unwrap(), 24.0 * 3600.0);
         let slope = (p[1].yield_stress_pa - p[0].yield_stress_pa) / 3600.0;
         let extrap = p[1].yield_stress_pa + slope * (24.0 * 3600.0 - 3600.0);

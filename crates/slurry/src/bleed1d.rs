@@ -283,6 +283,15 @@ impl Default for Bleed1dParams {
     }
 }
 
+/// A [`Bleed1dError::Invalid`] of `field`.
+fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> Bleed1dError {
+    Bleed1dError::Invalid {
+        field,
+        value,
+        allowed: allowed.into(),
+    }
+}
+
 impl Bleed1dParams {
     /// Defaults with the initial fractions of a paper case (Table 3 convention:
     /// water, cement and bentonite renormalised, accelerator left out) and the
@@ -331,13 +340,14 @@ impl Bleed1dParams {
 
     /// Check every range; the error names the field and the allowed range.
     pub fn validate(&self) -> Result<(), Bleed1dError> {
-        fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> Bleed1dError {
-            Bleed1dError::Invalid {
-                field,
-                value,
-                allowed: allowed.into(),
-            }
-        }
+        self.check_geometry_and_times()?;
+        let phi0 = self.check_composition()?;
+        self.check_model_constants(phi0)
+    }
+
+    /// Lengths, densities and times are positive; the fill fits in the bag; the
+    /// settling diameter is smaller than the column radius.
+    fn check_geometry_and_times(&self) -> Result<(), Bleed1dError> {
         let pos = |field: &'static str, v: f64| {
             if v > 0.0 && v.is_finite() {
                 Ok(())
@@ -380,6 +390,12 @@ impl Bleed1dParams {
                 "must be >= 0",
             ));
         }
+        Ok(())
+    }
+
+    /// The volume fractions lie in [0, 1] and sum to 1, something settles and every
+    /// present solid is denser than water; returns the initial solid fraction.
+    fn check_composition(&self) -> Result<f64, Bleed1dError> {
         for (f, v) in [
             ("water_volume_fraction", self.water_volume_fraction),
             ("cement_volume_fraction", self.cement_volume_fraction),
@@ -430,6 +446,11 @@ impl Bleed1dParams {
                 ));
             }
         }
+        Ok(phi0)
+    }
+
+    /// Packing, hindrance, arrest and discretisation constants lie in their ranges.
+    fn check_model_constants(&self, phi0: f64) -> Result<(), Bleed1dError> {
         if !(self.max_packing_fraction > phi0 && self.max_packing_fraction <= 1.0) {
             return Err(bad(
                 "max_packing_fraction",

@@ -209,6 +209,15 @@ impl Default for BleedTestConfig {
     }
 }
 
+/// A [`BleedTestError::Invalid`] of `field`.
+fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> BleedTestError {
+    BleedTestError::Invalid {
+        field,
+        value,
+        allowed: allowed.into(),
+    }
+}
+
 impl BleedTestConfig {
     /// Defaults for a paper case: its mix fractions (Table 3 convention), the chosen
     /// densities, the Table 8 history.
@@ -276,13 +285,14 @@ impl BleedTestConfig {
 
     /// Check every range for particle spacing `l0` (m); the error names the field.
     pub fn validate(&self, l0: f64) -> Result<(), BleedTestError> {
-        fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> BleedTestError {
-            BleedTestError::Invalid {
-                field,
-                value,
-                allowed: allowed.into(),
-            }
-        }
+        self.check_geometry(l0)?;
+        self.check_composition()?;
+        self.check_model()
+    }
+
+    /// Lengths and densities are positive, the fill fits in the bag and spans three
+    /// particles, particles and settling diameters are smaller than the column radius.
+    fn check_geometry(&self, l0: f64) -> Result<(), BleedTestError> {
         let pos = |field: &'static str, v: f64| {
             if v > 0.0 && v.is_finite() {
                 Ok(())
@@ -351,6 +361,11 @@ impl BleedTestConfig {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// The start age is >= 0 and the volume fractions lie in [0, 1] and sum to 1.
+    fn check_composition(&self) -> Result<(), BleedTestError> {
         if !(self.age_at_start_s >= 0.0 && self.age_at_start_s.is_finite()) {
             return Err(bad(
                 "age_at_start_s (s)",
@@ -377,6 +392,12 @@ impl BleedTestConfig {
                 "must be 1 within +-0.005",
             ));
         }
+        Ok(())
+    }
+
+    /// Time scale, fraction neighbourhood, packing, hindrance, temperature, rheology
+    /// override and drift law lie in their ranges.
+    fn check_model(&self) -> Result<(), BleedTestError> {
         if !(self.time_scale >= 1.0 && self.time_scale.is_finite()) {
             return Err(bad(
                 "time_scale (physical s per simulated s)",

@@ -4,6 +4,24 @@
 //! same struct into its arguments, so no default is written twice), a [`Progress`] callback,
 //! and returns a typed, `Serialize` result whose JSON is the command's `summary.json`.
 //! Rendering (tables, figures, report pages) is not here: it belongs to the caller.
+//! Functions that take seconds (the fast-model studies below except `assess` and
+//! `sensitivity_study`, whose MPS runs can take minutes) take no callback.
+//!
+//! Fast-model studies (errors: [`FastStudyError`]):
+//! * [`assess`]: screening of a new mix ([`AssessFile`], [`AssessOptions`] →
+//!   [`AssessStudy`]: rheology from measured spreads, calibrated settling diameter,
+//!   working time and bleeding at a temperature, Monte Carlo, pass/fail);
+//! * [`temperature_study`]: working time and bleeding of the paper's cases against
+//!   temperature ([`TemperatureOptions`] → [`TemperatureStudy`]);
+//! * [`montecarlo_study`]: Case-1 against Case-2 over the input uncertainty
+//!   ([`MonteCarloOptions`] → [`MonteCarloStudy`], optional MPS [`spot_checks`]);
+//! * [`sensitivity_study`]: one-at-a-time sensitivity beside the paper's ranges
+//!   ([`SensitivityOptions`] → [`SensitivityStudy`]);
+//! * [`bleed1d_run`], [`bleed1d_compare`]: the 1-D bleeding model of a paper case and
+//!   its Table 7 comparison ([`Bleed1dOptions`] → [`Bleed1dRunSummary`],
+//!   [`Bleed1dComparison`]).
+//!
+//! [`FlowSummary`] is the summary of one MPS flow test.
 
 mod assess;
 mod bleed1d;

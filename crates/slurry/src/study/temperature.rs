@@ -238,6 +238,10 @@ mod tests {
         let s = temperature_study(&o).unwrap();
         assert_eq!(s.rows.len(), 2);
         let (r20, r30) = (&s.rows[0], &s.rows[1]);
+        // The 30 °C Arrhenius factor of the Freiesleben Hansen & Pedersen law
+        // (33.5 kJ/mol): exp(33500/8.314 (1/293.15 - 1/303.15)) = 1.57366 (1e-9).
+        assert!((r30.rate_factor - 1.5736630508287919).abs() < 1e-9);
+        assert!((r20.activation_energy_kj_mol - 33.5).abs() < 1e-12);
         // At the reference temperature both changes are zero to rounding (1e-12 %).
         assert!(r20.bleeding_change_percent.abs() < 1e-12);
         assert!(r20.rate_factor == 1.0);

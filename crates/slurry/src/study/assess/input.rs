@@ -115,7 +115,12 @@ impl AssessFile {
             path: path.to_path_buf(),
             error,
         })?;
-        let f: Self = toml::from_str(&text).map_err(|error| FastStudyError::Parse {
+        Self::parse(&text, path)
+    }
+
+    /// Parse and check the text of an assess file; `path` names it in the messages.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, FastStudyError> {
+        let f: Self = toml::from_str(text).map_err(|error| FastStudyError::Parse {
             path: path.to_path_buf(),
             error,
         })?;

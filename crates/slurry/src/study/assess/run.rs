@@ -375,3 +375,67 @@ fn inverted(spreads: &[SpreadPoint], case: &CaseModel) -> Vec<InvertedPoint> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::no_progress;
+    use std::path::Path;
+
+    /// The shipped example: Case-2 proportions and spreads, no measured bleeding.
+    fn example() -> AssessFile {
+        let text = include_str!("../../../../../examples/mix-assess.toml");
+        AssessFile::parse(text, Path::new("mix-assess.toml")).unwrap()
+    }
+
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * b.abs()
+    }
+
+    #[test]
+    fn the_example_mix_passes_with_the_recorded_predictions() {
+        let o = AssessOptions {
+            samples: 0,
+            ..Default::default()
+        };
+        let s = assess(&example(), &o, &no_progress).unwrap();
+        // Recorded with the code before issue 15 (the goldens, 250 cells, 20 °C); the
+        // chain is deterministic, so 1e-9 relative is rounding only.
+        assert!(
+            close(s.bleeding_rate_percent, 0.4591948599077106, 1e-9),
+            "{}",
+            s.bleeding_rate_percent
+        );
+        assert!(
+            close(s.settling_diameter_um, 826.7931401163161, 1e-9),
+            "{}",
+            s.settling_diameter_um
+        );
+        assert!(close(
+            s.inverted_rheology[0].yield_stress_pa,
+            13.527067345742994,
+            1e-9
+        ));
+        // Working time 50 min: the 180 mm spread measured at 50 min (bisection to 1e-6).
+        assert!(
+            close(s.working_time_min.unwrap(), 50.0, 1e-6),
+            "{:?}",
+            s.working_time_min
+        );
+        assert!(!s.working_time_extrapolated && !s.working_time_beyond_data);
+        assert!(s.spread_ok && s.bleeding_ok && s.pass);
+        assert!(s.uncertainty.is_none());
+    }
+
+    #[test]
+    fn a_stricter_bleeding_limit_fails_the_mix() {
+        let mut f = example();
+        f.criteria.max_bleeding_percent = 0.4;
+        let o = AssessOptions {
+            samples: 0,
+            ..Default::default()
+        };
+        let s = assess(&f, &o, &no_progress).unwrap();
+        assert!(s.spread_ok && !s.bleeding_ok && !s.pass);
+    }
+}

@@ -1,7 +1,7 @@
 //! Running the bleeding test: MPS step, drift step, measurements, output.
 
 use super::config::{BleedTestConfig, BleedTestError};
-use super::drift::DriftStepper;
+use super::drift::{DriftStepStats, DriftStepper};
 use super::measure::{measure, profile, BleedMeasure, ProfileBin};
 use super::setup::{build, BleedSetup};
 use crate::bleed1d::READING_TIMES_H;
@@ -71,6 +71,191 @@ pub fn phase_counts_of<const D: usize>(sim: &Simulation<D>) -> [usize; 3] {
     c
 }
 
+fn io_error(path: &std::path::Path, e: std::io::Error) -> BleedTestError {
+    BleedTestError::Io {
+        path: path.display().to_string(),
+        source: e,
+    }
+}
+
+/// VTU frames every `frame_interval_phys_s` physical seconds, indexed in physical hours.
+struct Frames<'a> {
+    opts: &'a BleedRunOptions,
+    pvd: Option<PvdIndex>,
+    frame_no: u64,
+    next_frame: f64,
+}
+
+impl<'a> Frames<'a> {
+    fn new(opts: &'a BleedRunOptions) -> Self {
+        Self {
+            opts,
+            pvd: opts
+                .out_dir
+                .as_ref()
+                .map(|d| PvdIndex::new(&d.join("frames"), "particles")),
+            frame_no: 0,
+            next_frame: 0.0,
+        }
+    }
+
+    fn write<const D: usize>(
+        &mut self,
+        sim: &Simulation<D>,
+        t_phys: f64,
+    ) -> Result<(), BleedTestError> {
+        if let (Some(d), Some(idx)) = (&self.opts.out_dir, self.pvd.as_mut()) {
+            let name = format!("frame_{:05}.vtu", self.frame_no);
+            let path = d.join("frames").join(&name);
+            write_vtu(&path, &sim.particles, sim.time_s).map_err(|e| io_error(&path, e))?;
+            // The index is in physical hours, the frame's TIME field in simulated s.
+            idx.add(t_phys / 3600.0, &name)
+                .map_err(|e| io_error(&path, e))?;
+            self.frame_no += 1;
+        }
+        Ok(())
+    }
+
+    /// The frame at the start, if frames are asked for.
+    fn start<const D: usize>(&mut self, sim: &Simulation<D>) -> Result<(), BleedTestError> {
+        if self.opts.frame_interval_phys_s.is_some() {
+            self.write(sim, 0.0)?;
+            self.next_frame += self.opts.frame_interval_phys_s.unwrap_or(0.0);
+        }
+        Ok(())
+    }
+
+    /// A frame if one is due at physical time `t_phys` (s).
+    fn after_step<const D: usize>(
+        &mut self,
+        sim: &Simulation<D>,
+        t_phys: f64,
+    ) -> Result<(), BleedTestError> {
+        if let Some(iv) = self.opts.frame_interval_phys_s {
+            if t_phys >= self.next_frame - 1e-6 {
+                self.write(sim, t_phys)?;
+                while self.next_frame <= t_phys + 1e-6 {
+                    self.next_frame += iv;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The JSCE readings and the kinetics series, sampled as the run goes.
+struct Sampler {
+    /// Reading times not yet taken (physical s), in order.
+    read_times: std::collections::VecDeque<f64>,
+    readings: Vec<(f64, f64)>,
+    kinetics: Vec<(f64, f64, f64)>,
+    next_k: f64,
+    interval: f64,
+}
+
+impl Sampler {
+    /// A sampler of `cfg`'s readings and kinetics, starting from measurement `m0`.
+    fn new(cfg: &BleedTestConfig, m0: &BleedMeasure) -> Self {
+        Self {
+            read_times: READING_TIMES_H
+                .iter()
+                .map(|h| h * 3600.0)
+                .filter(|&t| t <= cfg.duration_s + 1e-9)
+                .collect(),
+            readings: Vec::new(),
+            kinetics: vec![(0.0, m0.bleeding_percent, m0.deficit_percent)],
+            next_k: cfg.kinetics_interval_s,
+            interval: cfg.kinetics_interval_s,
+        }
+    }
+
+    /// Take the readings and the kinetics point due at physical time `t_phys` (s).
+    fn sample(&mut self, t_phys: f64, meas: &dyn Fn() -> BleedMeasure) {
+        let mut take = false;
+        while self.read_times.front().is_some_and(|&t| t_phys >= t - 1e-6) {
+            self.read_times.pop_front();
+            take = true;
+            let m = meas();
+            self.readings
+                .push(((t_phys / 3600.0 * 1e6).round() / 1e6, m.bleeding_percent));
+        }
+        if t_phys >= self.next_k - 1e-6 || take {
+            while self.next_k <= t_phys + 1e-6 {
+                self.next_k += self.interval;
+            }
+            let m = meas();
+            self.kinetics
+                .push((t_phys / 3600.0, m.bleeding_percent, m.deficit_percent));
+        }
+    }
+}
+
+/// Height of every particle by id at the start.
+fn heights_by_id<const D: usize>(sim: &Simulation<D>) -> Vec<f64> {
+    let n = sim
+        .particles
+        .id
+        .iter()
+        .map(|&i| i as usize + 1)
+        .max()
+        .unwrap_or(0);
+    let mut z = vec![0.0; n];
+    for i in 0..sim.particles.len() {
+        z[sim.particles.id[i] as usize] = sim.particles.pos[i][D - 1];
+    }
+    z
+}
+
+/// Largest vertical displacement of a fluid particle from its start height `z0` (m).
+fn max_vertical_displacement<const D: usize>(sim: &Simulation<D>, z0: &[f64]) -> f64 {
+    let mut max_disp = 0.0f64;
+    for i in 0..sim.particles.len() {
+        if sim.particles.kind[i] == mps_core::Kind::Fluid {
+            let d = (sim.particles.pos[i][D - 1] - z0[sim.particles.id[i] as usize]).abs();
+            max_disp = max_disp.max(d);
+        }
+    }
+    max_disp
+}
+
+/// Running totals of a bleeding run: solver statistics, swaps, extremes, arrest age.
+#[derive(Default)]
+struct Tally {
+    stats: RunStats,
+    ppe_iterations: u64,
+    viscous_iterations: u64,
+    swaps: u64,
+    max_step_fraction: f64,
+    max_speed: f64,
+    /// Age (s) from which no solid has moved, if none has since.
+    arrested_since: Option<f64>,
+}
+
+impl Tally {
+    /// Record one step that ended at physical time `t_phys` after `dt_phys` (s).
+    fn record(
+        &mut self,
+        info: &StepInfo,
+        st: &DriftStepStats,
+        age_at_start_s: f64,
+        t_phys: f64,
+        dt_phys: f64,
+    ) {
+        self.swaps += st.swaps as u64;
+        self.max_step_fraction = self.max_step_fraction.max(st.max_step_fraction);
+        self.max_speed = self.max_speed.max(info.max_speed_m_s);
+        if st.max_speed_m_s > 0.0 {
+            self.arrested_since = None;
+        } else if self.arrested_since.is_none() {
+            self.arrested_since = Some(age_at_start_s + t_phys - dt_phys);
+        }
+        self.stats.steps += 1;
+        self.stats.timings.add(&info.timings);
+        self.ppe_iterations += info.ppe_iterations as u64;
+        self.viscous_iterations += info.viscous_iterations as u64;
+    }
+}
+
 /// Build and run the bleeding test in `D` dimensions with spacing `params.spacing`;
 /// `on_step` gets the progress in [0, 1] and the step info.
 pub fn run_bleed<const D: usize>(
@@ -90,71 +275,21 @@ pub fn run_bleed<const D: usize>(
         DriftStepper::new(&sim, cfg.fraction_neighbourhood, cfg.fraction_radius_factor);
     let rows_by_id = stepper.rows_by_id();
     let nrows = stepper.rows();
-    let z0: Vec<f64> = {
-        let n = sim
-            .particles
-            .id
-            .iter()
-            .map(|&i| i as usize + 1)
-            .max()
-            .unwrap_or(0);
-        let mut z = vec![0.0; n];
-        for i in 0..sim.particles.len() {
-            z[sim.particles.id[i] as usize] = sim.particles.pos[i][D - 1];
-        }
-        z
-    };
+    let z0 = heights_by_id(&sim);
     let meas = |sim: &Simulation<D>| {
         let b = profile(&sim.particles, &rows_by_id, nrows, l0);
         let m = measure(&b, l0, D, setup.cross_section, setup.volume, phi0);
         (b, m)
     };
-    let io = |path: &std::path::Path, e: std::io::Error| BleedTestError::Io {
-        path: path.display().to_string(),
-        source: e,
-    };
     let mut monitors = CsvTable::new(&StepInfo::CSV_HEADER);
-    let mut pvd = opts
-        .out_dir
-        .as_ref()
-        .map(|d| PvdIndex::new(&d.join("frames"), "particles"));
-    let mut frame_no = 0u64;
-    let mut next_frame = 0.0f64;
-    let mut write_frame = |sim: &Simulation<D>, t_phys: f64, pvd: &mut Option<PvdIndex>| {
-        if let (Some(d), Some(idx)) = (&opts.out_dir, pvd.as_mut()) {
-            let name = format!("frame_{frame_no:05}.vtu");
-            let path = d.join("frames").join(&name);
-            write_vtu(&path, &sim.particles, sim.time_s).map_err(|e| io(&path, e))?;
-            // The index is in physical hours, the frame's TIME field in simulated s.
-            idx.add(t_phys / 3600.0, &name).map_err(|e| io(&path, e))?;
-            frame_no += 1;
-        }
-        Ok::<(), BleedTestError>(())
-    };
-    let mut readings = Vec::new();
-    let (_, m0) = meas(&sim);
-    let mut kinetics = vec![(0.0, m0.bleeding_percent, m0.deficit_percent)];
-    let mut next_k = cfg.kinetics_interval_s;
-    let mut read_iter = READING_TIMES_H
-        .iter()
-        .map(|h| h * 3600.0)
-        .filter(|&t| t <= cfg.duration_s + 1e-9)
-        .peekable();
-    if opts.frame_interval_phys_s.is_some() {
-        write_frame(&sim, 0.0, &mut pvd)?;
-        next_frame += opts.frame_interval_phys_s.unwrap_or(0.0);
-    }
-    let mut stats = RunStats::default();
-    let (mut ppe_it, mut visc_it) = (0u64, 0u64);
-    let mut swaps = 0u64;
-    let mut max_frac = 0.0f64;
-    let mut max_speed = 0.0f64;
-    let mut last_moving_age: Option<f64> = None;
-    let mut arrested_since: Option<f64> = None;
+    let mut frames = Frames::new(opts);
+    let mut sampler = Sampler::new(cfg, &meas(&sim).1);
+    frames.start(&sim)?;
+    let mut tally = Tally::default();
     let mut t_phys = 0.0f64;
     while t_phys < cfg.duration_s * (1.0 - 1e-12) {
         if let Some(m) = opts.max_steps {
-            if stats.steps >= m {
+            if tally.stats.steps >= m {
                 break;
             }
         }
@@ -166,68 +301,39 @@ pub fn run_bleed<const D: usize>(
         let params_mid = source.params_at(age_mid);
         let st = stepper.apply(&mut sim, cfg, &drift, &params_mid, age_mid, dt_phys);
         t_phys += dt_phys;
-        swaps += st.swaps as u64;
-        max_frac = max_frac.max(st.max_step_fraction);
-        max_speed = max_speed.max(info.max_speed_m_s);
-        if st.max_speed_m_s > 0.0 {
-            last_moving_age = Some(cfg.age_at_start_s + t_phys);
-            arrested_since = None;
-        } else if arrested_since.is_none() {
-            arrested_since = Some(cfg.age_at_start_s + t_phys - dt_phys);
-        }
-        stats.steps += 1;
-        stats.timings.add(&info.timings);
-        ppe_it += info.ppe_iterations as u64;
-        visc_it += info.viscous_iterations as u64;
+        tally.record(&info, &st, cfg.age_at_start_s, t_phys, dt_phys);
         monitors.push(info.csv_row());
-        let mut take = false;
-        while read_iter.peek().is_some_and(|&t| t_phys >= t - 1e-6) {
-            read_iter.next();
-            take = true;
-            let (_, m) = meas(&sim);
-            readings.push(((t_phys / 3600.0 * 1e6).round() / 1e6, m.bleeding_percent));
-        }
-        if t_phys >= next_k - 1e-6 || take {
-            while next_k <= t_phys + 1e-6 {
-                next_k += cfg.kinetics_interval_s;
-            }
-            let (_, m) = meas(&sim);
-            kinetics.push((t_phys / 3600.0, m.bleeding_percent, m.deficit_percent));
-        }
-        if let Some(iv) = opts.frame_interval_phys_s {
-            if t_phys >= next_frame - 1e-6 {
-                write_frame(&sim, t_phys, &mut pvd)?;
-                while next_frame <= t_phys + 1e-6 {
-                    next_frame += iv;
-                }
-            }
-        }
+        sampler.sample(t_phys, &|| meas(&sim).1);
+        frames.after_step(&sim, t_phys)?;
         on_step(t_phys / cfg.duration_s, &info);
     }
     // Readings are labelled by their nominal hour.
     let readings: Vec<(f64, f64)> = READING_TIMES_H
         .iter()
-        .zip(readings)
+        .zip(sampler.readings)
         .map(|(&h, (_, br))| (h, br))
         .collect();
+    let kinetics = sampler.kinetics;
     let (bins, result) = meas(&sim);
-    let mut max_disp = 0.0f64;
-    for i in 0..sim.particles.len() {
-        if sim.particles.kind[i] == mps_core::Kind::Fluid {
-            let d = (sim.particles.pos[i][D - 1] - z0[sim.particles.id[i] as usize]).abs();
-            max_disp = max_disp.max(d);
-        }
-    }
+    let max_disp = max_vertical_displacement(&sim, &z0);
     if let Some(d) = &opts.out_dir {
         let path = d.join("monitor.csv");
-        monitors.write(&path).map_err(|e| io(&path, e))?;
+        monitors.write(&path).map_err(|e| io_error(&path, e))?;
     }
+    let Tally {
+        mut stats,
+        ppe_iterations,
+        viscous_iterations,
+        swaps,
+        max_step_fraction: max_frac,
+        max_speed,
+        arrested_since,
+    } = tally;
     let n = stats.steps.max(1) as f64;
-    stats.ppe_iterations_mean = ppe_it as f64 / n;
-    stats.viscous_iterations_mean = visc_it as f64 / n;
+    stats.ppe_iterations_mean = ppe_iterations as f64 / n;
+    stats.viscous_iterations_mean = viscous_iterations as f64 / n;
     stats.wall_time_s = t_wall.elapsed().as_secs_f64();
     stats.monitors = monitors;
-    let _ = last_moving_age;
     let outcome = BleedOutcome {
         final_phase_counts: phase_counts_of(&sim),
         setup,

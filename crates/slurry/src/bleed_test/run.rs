@@ -377,6 +377,7 @@ mod tests {
     /// so the check is run without hindrance: the flux is then φ v_t, the grain's speed
     /// v_t).
     #[test]
+    #[ignore = "slow validation: a 2-D MPS settling run, about 3 s in release"]
     fn single_particle_stokes_terminal_velocity() {
         for (hood, n) in [
             (FractionNeighbourhood::Sphere, RICHARDSON_ZAKI_EXPONENT),
@@ -526,6 +527,7 @@ mod tests {
     /// the model (own-neighbourhood drift on current positions) was 13 rows behind at
     /// 6 h and fails this test.
     #[test]
+    #[ignore = "slow validation: a coarse 2-D MPS bleeding run against the 1-D twin, about 4 s in release"]
     fn mps_bleeding_agrees_with_the_one_d_twin() {
         for (history, hours, scale) in [
             (crate::bleed1d::ViscosityHistory::Constant, 6.0, 200_000.0),

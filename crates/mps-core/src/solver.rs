@@ -6,11 +6,11 @@ use crate::domain::Domain;
 use crate::error::SimError;
 use crate::grid::{CellGrid, NeighbourList};
 use crate::kernel::LatticeConstants;
+use crate::linalg::SolveWorkspace;
 use crate::operators::{self, Stencil, MIN_LEN};
 use crate::params::{SolverParams, WallSlip};
 use crate::particles::{Kind, Particles};
 use crate::rheology::Rheology;
-use crate::linalg::SolveWorkspace;
 use crate::vecn::{norm, norm2, Vector};
 use rayon::prelude::*;
 

@@ -84,6 +84,23 @@ pub const CALIBRATED_SETTLING_DIAMETER_TABLE4_M: f64 = 5.333e-4;
 /// The readings of the JSCE F 522 test (h).
 pub const READING_TIMES_H: [f64; 5] = [1.0, 3.0, 6.0, 12.0, 24.0];
 
+/// Bleeding readings (hour, percent) keyed by the hour ("1", "3", ...).
+pub fn readings_by_hour(readings: &[(f64, f64)]) -> std::collections::BTreeMap<String, f64> {
+    readings.iter().map(|&(h, b)| (format!("{h}"), b)).collect()
+}
+
+/// The paper's Table 7 value (percent) of a case and rheology history.
+pub fn paper_table7_percent(case: &str, h: ViscosityHistory) -> Option<f64> {
+    paper()
+        .bleeding_simulated
+        .iter()
+        .find(|s| s.case.eq_ignore_ascii_case(case))
+        .map(|s| match h {
+            ViscosityHistory::TimeDependent => s.time_dependent_percent,
+            ViscosityHistory::Constant => s.constant_viscosity_percent,
+        })
+}
+
 /// Cement concentration of the bottom third relative to the top third after 24 h
 /// (percent), as quoted in issue 4 for `case` (Case-1 +22 %, Case-2 +8 %); `None`
 /// for other cases.
@@ -126,6 +143,7 @@ pub enum Bleed1dError {
 
 /// Which rheology the slurry follows during the test.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum ViscosityHistory {
     /// Table 8 parameters at 0, 30 and 60 min, linear in between, held at the 60 min
@@ -165,7 +183,7 @@ pub fn paper_source(
         ViscosityHistory::Constant => {
             params[0]
                 .validate()
-                .map_err(|message| SourceError::Params { index: 0, message })?;
+                .map_err(|error| SourceError::Params { index: 0, error })?;
             Box::new(ConstantSource(params[0]))
         }
         ViscosityHistory::TimeDependent => Box::new(PiecewiseLinearSource::new(
@@ -265,6 +283,15 @@ impl Default for Bleed1dParams {
     }
 }
 
+/// A [`Bleed1dError::Invalid`] of `field`.
+fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> Bleed1dError {
+    Bleed1dError::Invalid {
+        field,
+        value,
+        allowed: allowed.into(),
+    }
+}
+
 impl Bleed1dParams {
     /// Defaults with the initial fractions of a paper case (Table 3 convention:
     /// water, cement and bentonite renormalised, accelerator left out) and the
@@ -313,13 +340,14 @@ impl Bleed1dParams {
 
     /// Check every range; the error names the field and the allowed range.
     pub fn validate(&self) -> Result<(), Bleed1dError> {
-        fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> Bleed1dError {
-            Bleed1dError::Invalid {
-                field,
-                value,
-                allowed: allowed.into(),
-            }
-        }
+        self.check_geometry_and_times()?;
+        let phi0 = self.check_composition()?;
+        self.check_model_constants(phi0)
+    }
+
+    /// Lengths, densities and times are positive; the fill fits in the bag; the
+    /// settling diameter is smaller than the column radius.
+    fn check_geometry_and_times(&self) -> Result<(), Bleed1dError> {
         let pos = |field: &'static str, v: f64| {
             if v > 0.0 && v.is_finite() {
                 Ok(())
@@ -362,6 +390,12 @@ impl Bleed1dParams {
                 "must be >= 0",
             ));
         }
+        Ok(())
+    }
+
+    /// The volume fractions lie in [0, 1] and sum to 1, something settles and every
+    /// present solid is denser than water; returns the initial solid fraction.
+    fn check_composition(&self) -> Result<f64, Bleed1dError> {
         for (f, v) in [
             ("water_volume_fraction", self.water_volume_fraction),
             ("cement_volume_fraction", self.cement_volume_fraction),
@@ -412,6 +446,11 @@ impl Bleed1dParams {
                 ));
             }
         }
+        Ok(phi0)
+    }
+
+    /// Packing, hindrance, arrest and discretisation constants lie in their ranges.
+    fn check_model_constants(&self, phi0: f64) -> Result<(), Bleed1dError> {
         if !(self.max_packing_fraction > phi0 && self.max_packing_fraction <= 1.0) {
             return Err(bad(
                 "max_packing_fraction",

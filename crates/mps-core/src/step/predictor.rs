@@ -2,10 +2,10 @@
 //! incremental projection, the previous pressure force) and x* = xⁿ + Δt u*.
 
 use crate::error::SimError;
+use crate::linalg::SolveWorkspace;
 use crate::operators::Stencil;
 use crate::particles::Kind;
 use crate::solver::Simulation;
-use crate::linalg::SolveWorkspace;
 use crate::vecn::Vector;
 use crate::viscous::{self, ViscousInfo, ViscousInput};
 

@@ -2,11 +2,11 @@
 
 use crate::error::SimError;
 use crate::free_surface;
+use crate::linalg::SolveWorkspace;
 use crate::operators::{self, Stencil};
 use crate::particles::Kind;
 use crate::ppe::{self, PpeInfo, PpeInput};
 use crate::solver::Simulation;
-use crate::linalg::SolveWorkspace;
 use crate::vecn::Vector;
 
 /// The pressure at tⁿ⁺¹ and what the projection found at x*.

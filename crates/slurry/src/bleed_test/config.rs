@@ -59,6 +59,7 @@ pub enum BleedTestError {
 
 /// Which particle densities the three phases carry.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum DensityChoice {
     /// The paper's scaled Table 4 values: water 1000, cement 2849, bentonite 1093 kg/m³
@@ -208,6 +209,15 @@ impl Default for BleedTestConfig {
     }
 }
 
+/// A [`BleedTestError::Invalid`] of `field`.
+fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> BleedTestError {
+    BleedTestError::Invalid {
+        field,
+        value,
+        allowed: allowed.into(),
+    }
+}
+
 impl BleedTestConfig {
     /// Defaults for a paper case: its mix fractions (Table 3 convention), the chosen
     /// densities, the Table 8 history.
@@ -275,13 +285,14 @@ impl BleedTestConfig {
 
     /// Check every range for particle spacing `l0` (m); the error names the field.
     pub fn validate(&self, l0: f64) -> Result<(), BleedTestError> {
-        fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> BleedTestError {
-            BleedTestError::Invalid {
-                field,
-                value,
-                allowed: allowed.into(),
-            }
-        }
+        self.check_geometry(l0)?;
+        self.check_composition()?;
+        self.check_model()
+    }
+
+    /// Lengths and densities are positive, the fill fits in the bag and spans three
+    /// particles, particles and settling diameters are smaller than the column radius.
+    fn check_geometry(&self, l0: f64) -> Result<(), BleedTestError> {
         let pos = |field: &'static str, v: f64| {
             if v > 0.0 && v.is_finite() {
                 Ok(())
@@ -350,6 +361,11 @@ impl BleedTestConfig {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// The start age is >= 0 and the volume fractions lie in [0, 1] and sum to 1.
+    fn check_composition(&self) -> Result<(), BleedTestError> {
         if !(self.age_at_start_s >= 0.0 && self.age_at_start_s.is_finite()) {
             return Err(bad(
                 "age_at_start_s (s)",
@@ -376,6 +392,12 @@ impl BleedTestConfig {
                 "must be 1 within +-0.005",
             ));
         }
+        Ok(())
+    }
+
+    /// Time scale, fraction neighbourhood, packing, hindrance, temperature, rheology
+    /// override and drift law lie in their ranges.
+    fn check_model(&self) -> Result<(), BleedTestError> {
         if !(self.time_scale >= 1.0 && self.time_scale.is_finite()) {
             return Err(bad(
                 "time_scale (physical s per simulated s)",
@@ -412,11 +434,11 @@ impl BleedTestConfig {
         }
         if let Some(r) = &self.rheology_override {
             r.validate()
-                .map_err(|m| bad("rheology_override", r.yield_stress_pa, m))?;
+                .map_err(|m| bad("rheology_override", r.yield_stress_pa, m.to_string()))?;
         }
         self.drift()
             .validate()
-            .map_err(|m| bad("drift law", 0.0, m))?;
+            .map_err(|m| bad("drift law", 0.0, m.to_string()))?;
         Ok(())
     }
 

@@ -4,9 +4,52 @@
 //! same struct into its arguments, so no default is written twice), a [`Progress`] callback,
 //! and returns a typed, `Serialize` result whose JSON is the command's `summary.json`.
 //! Rendering (tables, figures, report pages) is not here: it belongs to the caller.
+//! Functions that take seconds (the fast-model studies below except `assess` and
+//! `sensitivity_study`, whose MPS runs can take minutes) take no callback.
+//!
+//! Fast-model studies (errors: [`FastStudyError`]):
+//! * [`assess`]: screening of a new mix ([`AssessFile`], [`AssessOptions`] →
+//!   [`AssessStudy`]: rheology from measured spreads, calibrated settling diameter,
+//!   working time and bleeding at a temperature, Monte Carlo, pass/fail);
+//! * [`temperature_study`]: working time and bleeding of the paper's cases against
+//!   temperature ([`TemperatureOptions`] → [`TemperatureStudy`]);
+//! * [`montecarlo_study`]: Case-1 against Case-2 over the input uncertainty
+//!   ([`MonteCarloOptions`] → [`MonteCarloStudy`], optional MPS [`spot_checks`]);
+//! * [`sensitivity_study`]: one-at-a-time sensitivity beside the paper's ranges
+//!   ([`SensitivityOptions`] → [`SensitivityStudy`]);
+//! * [`bleed1d_run`], [`bleed1d_compare`]: the 1-D bleeding model of a paper case and
+//!   its Table 7 comparison ([`Bleed1dOptions`] → [`Bleed1dRunSummary`],
+//!   [`Bleed1dComparison`]).
+//!
+//! [`FlowSummary`] is the summary of one MPS flow test.
 
+mod assess;
+mod bleed1d;
+mod fast_error;
+mod flow_summary;
+mod montecarlo;
+mod paper_ranges;
 mod progress;
+mod sensitivity;
+mod spot_check;
+mod stats_summary;
+mod temperature;
+mod uncertainty_options;
 
+pub use assess::{
+    assess, case_from_spreads, AssessFile, AssessOptions, AssessStudy, AssessUncertainty,
+    BleedingPoint, Continuation, Criteria, InvertedPoint, RheologyAssumptions, SpreadPoint,
+};
+pub use bleed1d::{
+    bleed1d_compare, bleed1d_run, Bleed1dCalibration, Bleed1dComparison, Bleed1dOptions,
+    Bleed1dRunSummary, Bleed1dSetup, DiameterSensitivity, MeasuredBleeding,
+};
+pub use fast_error::FastStudyError;
+pub use flow_summary::{FlowCase, FlowSummary, StopRuleSummary};
+pub use montecarlo::{
+    montecarlo_study, paper_setup, CaseSummary, MonteCarloOptions, MonteCarloStudy,
+};
+pub use paper_ranges::paper_sensitivity_range;
 pub use progress::{no_progress, Progress, ProgressEvent};
 
 pub mod inversion;
@@ -27,3 +70,13 @@ pub use fits::{CaseFits, FitOptions, FitsError};
 pub mod reproduce;
 
 pub use reproduce::{ReproduceError, ReproduceOptions, ReproduceResult};
+pub use sensitivity::{
+    comparison, sensitivity_study, ComparisonRow, MinusPlus, SensitivityFlowModel,
+    SensitivityOptions, SensitivityStudy,
+};
+pub use spot_check::{spot_checks, SpotCheck};
+pub use stats_summary::StatsSummary;
+pub use temperature::{
+    case_at_temperature, temperature_study, TemperatureOptions, TemperatureRow, TemperatureStudy,
+};
+pub use uncertainty_options::{arrhenius_of, UncertaintyOptions, DEFAULT_MC_CELLS};

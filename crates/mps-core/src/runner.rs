@@ -74,34 +74,54 @@ fn io_err(path: &Path, source: std::io::Error) -> SimError {
     }
 }
 
-/// Run `sim` until `probe.finished()`, writing output as configured. `on_step` is called
-/// after every step with the probe's progress (for a progress bar).
-pub fn run<const D: usize>(
-    sim: &mut Simulation<D>,
-    probe: &mut dyn Probe<D>,
-    opts: &RunOptions,
-    on_step: &mut dyn FnMut(f64, &StepInfo),
-) -> Result<RunStats, SimError> {
-    let t0 = Instant::now();
-    let mut monitors = CsvTable::new(&StepInfo::CSV_HEADER);
-    let dir = opts.out_dir.clone();
-    let ckpt_path = dir.as_ref().map(|d| d.join("checkpoint.bin"));
-    let mut next_frame = 0.0;
-    let mut frame_no = 0u64;
-    let mut pvd = dir
-        .as_ref()
-        .map(|d| PvdIndex::new(&d.join("frames"), "particles"));
-    if opts.resume {
-        let path = ckpt_path
+/// What a run writes and carries across a restart: the monitors, the frame clock and
+/// the frame index.
+struct Output {
+    dir: Option<PathBuf>,
+    frame_interval_s: Option<f64>,
+    monitors: CsvTable,
+    next_frame: f64,
+    frame_no: u64,
+    pvd: Option<PvdIndex>,
+}
+
+impl Output {
+    fn new(opts: &RunOptions) -> Self {
+        let dir = opts.out_dir.clone();
+        let pvd = dir
             .as_ref()
+            .map(|d| PvdIndex::new(&d.join("frames"), "particles"));
+        Self {
+            dir,
+            frame_interval_s: opts.frame_interval_s,
+            monitors: CsvTable::new(&StepInfo::CSV_HEADER),
+            next_frame: 0.0,
+            frame_no: 0,
+            pvd,
+        }
+    }
+
+    fn checkpoint_path(&self) -> Option<PathBuf> {
+        self.dir.as_ref().map(|d| d.join("checkpoint.bin"))
+    }
+
+    /// Restore the particles, the clock, the probe, the monitors and the frame index from
+    /// `checkpoint.bin`.
+    fn resume<const D: usize>(
+        &mut self,
+        sim: &mut Simulation<D>,
+        probe: &mut dyn Probe<D>,
+    ) -> Result<(), SimError> {
+        let path = self
+            .checkpoint_path()
             .ok_or_else(|| SimError::Setup("--resume needs an output directory".into()))?;
-        let ck = Checkpoint::<D>::load(path)
+        let ck = Checkpoint::<D>::load(&path)
             .map_err(|e| SimError::Setup(format!("cannot resume: {e}")))?;
-        if ck.particles.len() != sim.particles.len() {
+        if ck.particles.len() != sim.particles().len() {
             return Err(SimError::Setup(format!(
                 "cannot resume: checkpoint has {} particles, this case has {}",
                 ck.particles.len(),
-                sim.particles.len()
+                sim.particles().len()
             )));
         }
         sim.resume(ck.particles, ck.step, ck.time_s);
@@ -114,74 +134,120 @@ pub fn run<const D: usize>(
                     .as_array()
                     .map(|a| a.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
                     .unwrap_or_default();
-                monitors.push(row);
+                self.monitors.push(row);
             }
         }
-        next_frame = ck.meta["next_frame_s"].as_f64().unwrap_or(0.0);
-        frame_no = ck.meta["frame_no"].as_u64().unwrap_or(0);
-        if let Some(d) = &dir {
+        self.next_frame = ck.meta["next_frame_s"].as_f64().unwrap_or(0.0);
+        self.frame_no = ck.meta["frame_no"].as_u64().unwrap_or(0);
+        if let Some(d) = &self.dir {
             let fdir = d.join("frames");
             if fdir.join("particles.pvd").exists() {
                 let mut idx = PvdIndex::load(&fdir, "particles").map_err(|e| io_err(&fdir, e))?;
-                idx.truncate_after(sim.time_s)
+                idx.truncate_after(sim.time_s())
                     .map_err(|e| io_err(&fdir, e))?;
-                pvd = Some(idx);
+                self.pvd = Some(idx);
             }
         }
-    } else {
-        probe.start(sim);
-    }
-    let mut stats = RunStats::default();
-    let (mut ppe_it, mut visc_it) = (0u64, 0u64);
-    let write_frame = |sim: &Simulation<D>,
-                       probe: &dyn Probe<D>,
-                       pvd: &mut Option<PvdIndex>,
-                       frame_no: &mut u64|
-     -> Result<(), SimError> {
-        if let (Some(d), Some(idx)) = (&dir, pvd.as_mut()) {
-            let name = format!("frame_{:05}.vtu", *frame_no);
-            let path = d.join("frames").join(&name);
-            let extra = probe.frame_fields(sim);
-            write_vtu_with(&path, &sim.particles, sim.time_s, &extra)
-                .map_err(|e| io_err(&path, e))?;
-            idx.add(sim.time_s, &name).map_err(|e| io_err(&path, e))?;
-            *frame_no += 1;
-        }
         Ok(())
-    };
-    let maybe_frame = |sim: &Simulation<D>,
-                       probe: &dyn Probe<D>,
-                       pvd: &mut Option<PvdIndex>,
-                       frame_no: &mut u64,
-                       next_frame: &mut f64|
-     -> Result<(), SimError> {
-        if let Some(iv) = opts.frame_interval_s {
-            if sim.time_s + 1e-12 >= *next_frame {
-                write_frame(sim, probe, pvd, frame_no)?;
-                while *next_frame <= sim.time_s + 1e-12 {
-                    *next_frame += iv;
+    }
+
+    /// Write a VTU frame if the frame clock is due, and advance the clock past now.
+    fn maybe_frame<const D: usize>(
+        &mut self,
+        sim: &Simulation<D>,
+        probe: &dyn Probe<D>,
+    ) -> Result<(), SimError> {
+        if let Some(iv) = self.frame_interval_s {
+            if sim.time_s() + 1e-12 >= self.next_frame {
+                self.write_frame(sim, probe)?;
+                while self.next_frame <= sim.time_s() + 1e-12 {
+                    self.next_frame += iv;
                 }
             }
         }
         Ok(())
-    };
-    if !opts.resume {
-        maybe_frame(sim, probe, &mut pvd, &mut frame_no, &mut next_frame)?;
     }
+
+    fn write_frame<const D: usize>(
+        &mut self,
+        sim: &Simulation<D>,
+        probe: &dyn Probe<D>,
+    ) -> Result<(), SimError> {
+        if let (Some(d), Some(idx)) = (&self.dir, self.pvd.as_mut()) {
+            let name = format!("frame_{:05}.vtu", self.frame_no);
+            let path = d.join("frames").join(&name);
+            let extra = probe.frame_fields(sim);
+            write_vtu_with(&path, sim.particles(), sim.time_s(), &extra)
+                .map_err(|e| io_err(&path, e))?;
+            idx.add(sim.time_s(), &name).map_err(|e| io_err(&path, e))?;
+            self.frame_no += 1;
+        }
+        Ok(())
+    }
+
+    /// Save `checkpoint.bin` (state, probe, monitors, frame clock).
+    fn checkpoint<const D: usize>(
+        &self,
+        sim: &Simulation<D>,
+        probe: &dyn Probe<D>,
+        info: &StepInfo,
+    ) -> Result<(), SimError> {
+        let Some(path) = self.checkpoint_path() else {
+            return Ok(());
+        };
+        let meta = json!({
+            "probe": probe.save(),
+            "monitors": self.monitors.rows(),
+            "next_frame_s": self.next_frame,
+            "frame_no": self.frame_no,
+        });
+        Checkpoint {
+            particles: sim.particles().clone(),
+            step: sim.steps(),
+            time_s: sim.time_s(),
+            dt_s: info.dt_s,
+            meta,
+        }
+        .save(&path)
+        .map_err(|e| io_err(&path, e))
+    }
+
+    fn write_monitors(&self) -> Result<(), SimError> {
+        if let Some(d) = &self.dir {
+            let path = d.join("monitor.csv");
+            self.monitors.write(&path).map_err(|e| io_err(&path, e))?;
+        }
+        Ok(())
+    }
+}
+
+/// Run `sim` until `probe.finished()`, writing output as configured. `on_step` is called
+/// after every step with the probe's progress (for a progress bar).
+pub fn run<const D: usize>(
+    sim: &mut Simulation<D>,
+    probe: &mut dyn Probe<D>,
+    opts: &RunOptions,
+    on_step: &mut dyn FnMut(f64, &StepInfo),
+) -> Result<RunStats, SimError> {
+    let t0 = Instant::now();
+    let mut out = Output::new(opts);
+    if opts.resume {
+        out.resume(sim, probe)?;
+    } else {
+        probe.start(sim);
+        out.maybe_frame(sim, probe)?;
+    }
+    let mut stats = RunStats::default();
+    let (mut ppe_it, mut visc_it) = (0u64, 0u64);
     while !probe.finished(sim) {
-        if let Some(m) = opts.max_steps {
-            if stats.steps >= m {
-                break;
-            }
+        if opts.max_steps.is_some_and(|m| stats.steps >= m) {
+            break;
         }
         let info = match sim.step() {
             Ok(info) => info,
             Err(e) => {
                 // Keep the monitors up to the failure for diagnosis, then report it.
-                if let Some(d) = &dir {
-                    let path = d.join("monitor.csv");
-                    monitors.write(&path).map_err(|e| io_err(&path, e))?;
-                }
+                out.write_monitors()?;
                 return Err(e);
             }
         };
@@ -189,38 +255,21 @@ pub fn run<const D: usize>(
         stats.timings.add(&info.timings);
         ppe_it += info.ppe_iterations as u64;
         visc_it += info.viscous_iterations as u64;
-        monitors.push(info.csv_row());
+        out.monitors.push(info.csv_row());
         probe.record(sim, &info);
-        maybe_frame(sim, probe, &mut pvd, &mut frame_no, &mut next_frame)?;
-        if let (Some(every), Some(path)) = (opts.checkpoint_interval, &ckpt_path) {
-            if every > 0 && sim.step.is_multiple_of(every) {
-                let meta = json!({
-                    "probe": probe.save(),
-                    "monitors": monitors.rows(),
-                    "next_frame_s": next_frame,
-                    "frame_no": frame_no,
-                });
-                Checkpoint {
-                    particles: sim.particles.clone(),
-                    step: sim.step,
-                    time_s: sim.time_s,
-                    dt_s: info.dt_s,
-                    meta,
-                }
-                .save(path)
-                .map_err(|e| io_err(path, e))?;
+        out.maybe_frame(sim, probe)?;
+        if let Some(every) = opts.checkpoint_interval {
+            if every > 0 && sim.steps().is_multiple_of(every) {
+                out.checkpoint(sim, probe, &info)?;
             }
         }
         on_step(probe.progress(sim), &info);
     }
-    if let Some(d) = &dir {
-        let path = d.join("monitor.csv");
-        monitors.write(&path).map_err(|e| io_err(&path, e))?;
-    }
+    out.write_monitors()?;
     stats.wall_time_s = t0.elapsed().as_secs_f64();
     let s = stats.steps.max(1) as f64;
     stats.ppe_iterations_mean = ppe_it as f64 / s;
     stats.viscous_iterations_mean = visc_it as f64 / s;
-    stats.monitors = monitors;
+    stats.monitors = out.monitors;
     Ok(stats)
 }

@@ -251,5 +251,3 @@ impl<const D: usize> Simulation<D> {
         }
     }
 }
-
-pub use crate::step::kinetic;

@@ -251,7 +251,7 @@ pub fn evaluate<const D: usize>(
         profile,
         pressure_error_percent: 100.0 * err,
         wall_pressure_error_percent: 100.0 * wall_err,
-        final_max_speed_m_s: crate::solver::kinetic(p, l0).1,
+        final_max_speed_m_s: crate::step::kinetic(p, l0).1,
         kinetic_energy_max_j: probe.energy[..half.max(1).min(probe.energy.len())]
             .iter()
             .fold(0.0, |a: f64, &b| a.max(b)),

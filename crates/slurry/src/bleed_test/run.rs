@@ -107,7 +107,7 @@ impl<'a> Frames<'a> {
         if let (Some(d), Some(idx)) = (&self.opts.out_dir, self.pvd.as_mut()) {
             let name = format!("frame_{:05}.vtu", self.frame_no);
             let path = d.join("frames").join(&name);
-            write_vtu(&path, &sim.particles(), sim.time_s()).map_err(|e| io_error(&path, e))?;
+            write_vtu(&path, sim.particles(), sim.time_s()).map_err(|e| io_error(&path, e))?;
             // The index is in physical hours, the frame's TIME field in simulated s.
             idx.add(t_phys / 3600.0, &name)
                 .map_err(|e| io_error(&path, e))?;
@@ -277,7 +277,7 @@ pub fn run_bleed<const D: usize>(
     let nrows = stepper.rows();
     let z0 = heights_by_id(&sim);
     let meas = |sim: &Simulation<D>| {
-        let b = profile(&sim.particles(), &rows_by_id, nrows, l0);
+        let b = profile(sim.particles(), &rows_by_id, nrows, l0);
         let m = measure(&b, l0, D, setup.cross_section, setup.volume, phi0);
         (b, m)
     };

@@ -146,7 +146,7 @@ fn run_mps(case: &str, h: ViscosityHistory, l0_m: f64) -> BleedOutcome {
             deficit_estimate_percent: o.result.deficit_percent,
             wall_time_s: o.stats.wall_time_s,
             status: MPS_STATUS,
-            particles: particles_by_phase(&bsim.particles()),
+            particles: particles_by_phase(bsim.particles()),
         }),
         Err(e) => BleedOutcome::Failed {
             bleeding_rate_percent: None,

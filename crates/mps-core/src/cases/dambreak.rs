@@ -242,30 +242,7 @@ pub struct FrontComparison {
 
 /// Interpolate the simulated front at each data time T ≤ `up_to_t` and compare.
 pub fn compare(series: &[(f64, f64)], a: f64, g: f64, up_to_t: f64) -> FrontComparison {
-    let ts = (a / (2.0 * g)).sqrt();
-    let mut points = Vec::new();
-    let mut worst: f64 = 0.0;
-    for &(tt, z) in MARTIN_MOYCE.iter().filter(|d| d.0 <= up_to_t) {
-        let t = tt * ts;
-        let Some(k) = series.windows(2).position(|w| w[0].0 <= t && t <= w[1].0) else {
-            continue;
-        };
-        let (t0, f0) = series[k];
-        let (t1, f1) = series[k + 1];
-        let f = if t1 > t0 {
-            f0 + (f1 - f0) * (t - t0) / (t1 - t0)
-        } else {
-            f0
-        };
-        let zs = f / a;
-        let err = 100.0 * (zs - z).abs() / z;
-        worst = worst.max(err);
-        points.push((tt, z, zs, err));
-    }
-    FrontComparison {
-        points,
-        max_front_error_percent: worst,
-    }
+    compare_shifted(series, a, g, up_to_t, 0.0)
 }
 
 /// Time shift ΔT between an instantly released column and Martin & Moyce's clock, which

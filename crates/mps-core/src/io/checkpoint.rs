@@ -225,9 +225,53 @@ impl<const D: usize> Checkpoint<D> {
     /// truncated files, checksum mismatches, checkpoints of another dimension, invalid
     /// kind codes and malformed metadata.
     pub fn load(path: &Path) -> Result<Checkpoint<D>, CheckpointError> {
+        let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let header = Header::check::<D>(path, &bytes)?;
+        let mut r = Cursor {
+            bytes: &bytes,
+            pos: header.body_start,
+        };
+        // The length check of the header guarantees every read below is in bounds.
+        let meta: MetaBlock =
+            serde_json::from_slice(r.take(header.meta_len)).map_err(|source| {
+                CheckpointError::Meta {
+                    path: path.to_path_buf(),
+                    source,
+                }
+            })?;
+        let particles = read_particles::<D>(path, &mut r, header.n)?;
+        debug_assert_eq!(r.pos, header.body_len);
+        Ok(Checkpoint {
+            particles,
+            step: meta.step,
+            time_s: f64::from_bits(meta.time_s_bits),
+            dt_s: f64::from_bits(meta.dt_s_bits),
+            meta: meta.meta,
+        })
+    }
+}
+
+/// The checked fixed header of a checkpoint file: where the body starts and ends.
+struct Header {
+    /// Particles.
+    n: usize,
+    /// Bytes of the JSON metadata block.
+    meta_len: usize,
+    /// Offset of the metadata block (just after the fixed header fields).
+    body_start: usize,
+    /// Offset of the checksum trailer.
+    body_len: usize,
+}
+
+impl Header {
+    /// Magic, plausible dimension and size, exact length, checksum, then the dimension
+    /// against `D` — in that order, so a corrupt file is reported as corrupt rather than
+    /// as another dimension.
+    fn check<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Header, CheckpointError> {
         let pb = || path.to_path_buf();
-        let bytes =
-            std::fs::read(path).map_err(|source| CheckpointError::Io { path: pb(), source })?;
         let actual = bytes.len() as u64;
         let truncated = |expected| CheckpointError::Truncated {
             path: pb(),
@@ -235,7 +279,6 @@ impl<const D: usize> Checkpoint<D> {
             actual,
         };
         let corrupt = |reason: String| CheckpointError::Corrupt { path: pb(), reason };
-
         let m = bytes.len().min(MAGIC.len());
         if bytes[..m] != MAGIC[..m] {
             return Err(CheckpointError::BadMagic { path: pb() });
@@ -243,10 +286,7 @@ impl<const D: usize> Checkpoint<D> {
         if actual < FIXED_HEADER + TRAILER {
             return Err(truncated(FIXED_HEADER + TRAILER));
         }
-        let mut r = Cursor {
-            bytes: &bytes,
-            pos: 8,
-        };
+        let mut r = Cursor { bytes, pos: 8 };
         let dim = r.u32();
         let n = r.u64();
         let meta_len = r.u64();
@@ -285,57 +325,60 @@ impl<const D: usize> Checkpoint<D> {
                 expected: D,
             });
         }
-
-        // The length check above guarantees every read below is in bounds.
-        let meta: MetaBlock = serde_json::from_slice(r.take(meta_len as usize))
-            .map_err(|source| CheckpointError::Meta { path: pb(), source })?;
-        let n = n as usize;
-        let mut p = Particles::<D>::new();
-        p.id = (0..n).map(|_| r.u32()).collect();
-        p.pos = (0..n).map(|_| r.vector()).collect();
-        p.vel = (0..n).map(|_| r.vector()).collect();
-        p.kind = r
-            .take(n)
-            .iter()
-            .enumerate()
-            .map(|(slot, &code)| {
-                Kind::from_code(code).ok_or_else(|| CheckpointError::InvalidKind {
-                    path: pb(),
-                    slot,
-                    code,
-                })
-            })
-            .collect::<Result<_, _>>()?;
-        p.phase = r.take(n).to_vec();
-        p.body = (0..n).map(|_| u16::from_le_bytes(r.array::<2>())).collect();
-        p.density = (0..n).map(|_| r.f64()).collect();
-        p.pressure = (0..n).map(|_| r.f64()).collect();
-        p.number_density = (0..n).map(|_| r.f64()).collect();
-        p.viscosity = (0..n).map(|_| r.f64()).collect();
-        p.shear_rate = (0..n).map(|_| r.f64()).collect();
-        p.wall_distance = (0..n).map(|_| r.f64()).collect();
-        p.free_surface = r
-            .take(n)
-            .iter()
-            .enumerate()
-            .map(|(slot, &b)| match b {
-                0 => Ok(false),
-                1 => Ok(true),
-                _ => Err(corrupt(format!(
-                    "particle slot {slot} has free_surface byte {b}"
-                ))),
-            })
-            .collect::<Result<_, _>>()?;
-        debug_assert_eq!(r.pos, body_len);
-
-        Ok(Checkpoint {
-            particles: p,
-            step: meta.step,
-            time_s: f64::from_bits(meta.time_s_bits),
-            dt_s: f64::from_bits(meta.dt_s_bits),
-            meta: meta.meta,
+        Ok(Header {
+            n: n as usize,
+            meta_len: meta_len as usize,
+            body_start: r.pos,
+            body_len,
         })
     }
+}
+
+/// The particle arrays of a checked checkpoint body, in the order [`Checkpoint::save`]
+/// writes them; kind codes and free-surface bytes are validated.
+fn read_particles<const D: usize>(
+    path: &Path,
+    r: &mut Cursor<'_>,
+    n: usize,
+) -> Result<Particles<D>, CheckpointError> {
+    let mut p = Particles::<D>::new();
+    p.id = (0..n).map(|_| r.u32()).collect();
+    p.pos = (0..n).map(|_| r.vector()).collect();
+    p.vel = (0..n).map(|_| r.vector()).collect();
+    p.kind = r
+        .take(n)
+        .iter()
+        .enumerate()
+        .map(|(slot, &code)| {
+            Kind::from_code(code).ok_or_else(|| CheckpointError::InvalidKind {
+                path: path.to_path_buf(),
+                slot,
+                code,
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    p.phase = r.take(n).to_vec();
+    p.body = (0..n).map(|_| u16::from_le_bytes(r.array::<2>())).collect();
+    p.density = (0..n).map(|_| r.f64()).collect();
+    p.pressure = (0..n).map(|_| r.f64()).collect();
+    p.number_density = (0..n).map(|_| r.f64()).collect();
+    p.viscosity = (0..n).map(|_| r.f64()).collect();
+    p.shear_rate = (0..n).map(|_| r.f64()).collect();
+    p.wall_distance = (0..n).map(|_| r.f64()).collect();
+    p.free_surface = r
+        .take(n)
+        .iter()
+        .enumerate()
+        .map(|(slot, &b)| match b {
+            0 => Ok(false),
+            1 => Ok(true),
+            _ => Err(CheckpointError::Corrupt {
+                path: path.to_path_buf(),
+                reason: format!("particle slot {slot} has free_surface byte {b}"),
+            }),
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(p)
 }
 
 const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;

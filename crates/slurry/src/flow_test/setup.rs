@@ -76,6 +76,48 @@ fn for_each_index<const D: usize>(lo: i64, hi: i64, mut f: impl FnMut(&[i64])) {
     }
 }
 
+/// The lattice and dimensions shared by the set-up stages.
+struct Lattice {
+    /// Particle spacing l0 (m).
+    l0: f64,
+    /// Slurry density (kg/m³).
+    rho: f64,
+    /// Cylinder inner radius (half-width in 2-D) (m).
+    radius: f64,
+    /// Sample height (m).
+    height: f64,
+    /// Whether only the quarter (2-D: half) model is built.
+    quarter: bool,
+    /// Plate radius (half-length in 2-D) (m).
+    rp: f64,
+    /// Wall plus dummy layers below the plate and behind the symmetry planes.
+    lw: i64,
+}
+
+impl Lattice {
+    fn new<const D: usize>(cfg: &FlowTestConfig, l0: f64) -> Self {
+        Self {
+            l0,
+            rho: cfg.density_kg_m3,
+            radius: 0.5 * cfg.cylinder_diameter_m,
+            height: cfg.cylinder_height_m,
+            quarter: cfg.symmetry == Symmetry::Quarter,
+            rp: cfg.plate_radius_for(D),
+            lw: (cfg.wall_layers + cfg.dummy_layers) as i64,
+        }
+    }
+
+    /// Coordinate of lattice site `i`: (i + ½) l0 (m).
+    fn site(&self, i: i64) -> f64 {
+        (i as f64 + 0.5) * self.l0
+    }
+
+    /// Fluid layers in the sample height.
+    fn fluid_layers(&self) -> i64 {
+        (self.height / self.l0 + 1e-9).floor() as i64
+    }
+}
+
 /// Build the flow-test simulation with spacing `params.spacing`. `params.gravity` is
 /// overwritten with the configured gravity.
 pub fn build<const D: usize>(
@@ -89,75 +131,114 @@ pub fn build<const D: usize>(
     }
     let l0 = params.spacing;
     cfg.validate(l0)?;
-    let rho = cfg.density_kg_m3;
-    let radius = 0.5 * cfg.cylinder_diameter_m;
-    let height = cfg.cylinder_height_m;
-    let quarter = cfg.symmetry == Symmetry::Quarter;
-    let rp = cfg.plate_radius_for(D);
-    let lw = (cfg.wall_layers + cfg.dummy_layers) as i64;
-    let site = |i: i64| (i as f64 + 0.5) * l0;
+    let lat = Lattice::new::<D>(cfg, l0);
     let mut p = Particles::<D>::new();
+    push_fluid_column(&lat, &mut p);
+    let fluid_particles = p.len();
+    push_cylinder_shell(cfg, &lat, &mut p);
+    push_plate_and_symmetry(cfg, &lat, &mut p);
+    let wall_particles = p.len() - fluid_particles;
 
-    // Fluid column.
-    let n_r = (radius / l0).ceil() as i64 + 1;
-    let n_z = (height / l0 + 1e-9).floor() as i64;
-    let lo_f = if quarter { 0 } else { -n_r };
+    let (motions, lift_end_s) = wall_motions::<D>(cfg, lat.height);
+    let domain = domain_box::<D>(cfg, &lat);
+    let params = with_gravity(params, cfg.gravity_m_s2, D);
+    let sim = Simulation::new(p, domain, params, Box::new(rheology(cfg)), motions)?
+        .with_body_slip(vec![cfg.plate, cfg.cylinder_wall, WallSlip::FreeSlip])?;
+    let fraction = if lat.quarter {
+        0.5f64.powi(D as i32 - 1)
+    } else {
+        1.0
+    };
+    let setup = FlowSetup {
+        spacing_m: l0,
+        fluid_particles,
+        wall_particles,
+        model_fraction: fraction,
+        sample_volume: fluid_particles as f64 * l0.powi(D as i32) / fraction,
+        plate_radius_m: lat.rp,
+        lift_end_s,
+    };
+    Ok((sim, setup))
+}
+
+/// Fluid column: every lattice column inside the cylinder, filled to the sample height.
+fn push_fluid_column<const D: usize>(lat: &Lattice, p: &mut Particles<D>) {
+    let n_r = (lat.radius / lat.l0).ceil() as i64 + 1;
+    let n_z = lat.fluid_layers();
+    let lo_f = if lat.quarter { 0 } else { -n_r };
     for_each_index::<D>(lo_f, n_r, |idx| {
         let mut x = [0.0; D];
         for (k, &i) in idx.iter().enumerate() {
-            x[k] = site(i);
+            x[k] = lat.site(i);
         }
-        if horizontal_radius(&x) < radius {
+        if horizontal_radius(&x) < lat.radius {
             for kz in 0..n_z {
-                x[D - 1] = site(kz);
-                p.push(x, Kind::Fluid, rho);
+                x[D - 1] = lat.site(kz);
+                p.push(x, Kind::Fluid, lat.rho);
             }
         }
     });
-    let fluid_particles = p.len();
+}
 
-    // Cylinder shell: rings (3-D) or two walls (2-D), all wall particles.
-    let n_zc = n_z + 2;
-    for m in 0..cfg.cylinder_layers {
-        let r = radius + (m as f64 + 0.5) * l0;
-        let mut ring: Vec<[f64; 2]> = Vec::new();
-        if D == 3 {
-            let n_full = (2.0 * std::f64::consts::PI * r / l0).round().max(8.0) as usize;
-            let (n, span) = if quarter {
-                (n_full.div_ceil(4), 0.5 * std::f64::consts::PI)
-            } else {
-                (n_full, 2.0 * std::f64::consts::PI)
-            };
-            for j in 0..n {
-                let th = (j as f64 + 0.5) * span / n as f64;
-                ring.push([r * th.cos(), r * th.sin()]);
-            }
+/// Horizontal positions of shell layer `m` at radius `r`: a ring (3-D) or two walls
+/// (2-D), only the first quadrant (half) in the quarter model.
+fn shell_ring<const D: usize>(r: f64, lat: &Lattice) -> Vec<[f64; 2]> {
+    let mut ring: Vec<[f64; 2]> = Vec::new();
+    if D == 3 {
+        let n_full = (2.0 * std::f64::consts::PI * r / lat.l0).round().max(8.0) as usize;
+        let (n, span) = if lat.quarter {
+            (n_full.div_ceil(4), 0.5 * std::f64::consts::PI)
         } else {
-            ring.push([r, 0.0]);
-            if !quarter {
-                ring.push([-r, 0.0]);
-            }
+            (n_full, 2.0 * std::f64::consts::PI)
+        };
+        for j in 0..n {
+            let th = (j as f64 + 0.5) * span / n as f64;
+            ring.push([r * th.cos(), r * th.sin()]);
         }
-        for c in &ring {
+    } else {
+        ring.push([r, 0.0]);
+        if !lat.quarter {
+            ring.push([-r, 0.0]);
+        }
+    }
+    ring
+}
+
+/// Cylinder shell: rings (3-D) or two walls (2-D), all wall particles of body
+/// [`CYLINDER`], two layers taller than the fluid.
+fn push_cylinder_shell<const D: usize>(cfg: &FlowTestConfig, lat: &Lattice, p: &mut Particles<D>) {
+    let l0 = lat.l0;
+    let n_zc = lat.fluid_layers() + 2;
+    for m in 0..cfg.cylinder_layers {
+        let r = lat.radius + (m as f64 + 0.5) * l0;
+        for c in &shell_ring::<D>(r, lat) {
             for kz in 0..n_zc {
                 let mut x = [0.0; D];
                 x[0] = c[0];
                 if D == 3 {
                     x[1] = c[1];
                 }
-                x[D - 1] = site(kz);
-                let s = p.push(x, Kind::Wall, rho);
+                x[D - 1] = lat.site(kz);
+                let s = p.push(x, Kind::Wall, lat.rho);
                 p.body[s] = CYLINDER;
                 p.wall_distance[s] = (m as f64 + 0.5) * l0;
             }
         }
     }
+}
 
-    // Plate and symmetry planes on the lattice.
+/// Plate and symmetry planes on the lattice: wall and dummy layers below the plate
+/// (a disc) and, in the quarter model, behind the symmetry planes up to above the sample.
+fn push_plate_and_symmetry<const D: usize>(
+    cfg: &FlowTestConfig,
+    lat: &Lattice,
+    p: &mut Particles<D>,
+) {
+    let (l0, rp, lw) = (lat.l0, lat.rp, lat.lw);
     let n_p = (rp / l0).ceil() as i64 + 1;
-    let lo_h = if quarter { -lw } else { -n_p };
-    let n_zs = if quarter {
-        ((height + 4.0 * l0) / l0).ceil() as i64
+    let lo_h = if lat.quarter { -lw } else { -n_p };
+    let n_zs = if lat.quarter {
+        ((lat.height + 4.0 * l0) / l0).ceil() as i64
     } else {
         0
     };
@@ -165,8 +246,8 @@ pub fn build<const D: usize>(
         let mut x = [0.0; D];
         let mut depth_sym = 0i64;
         for (k, &i) in idx.iter().enumerate() {
-            x[k] = site(i);
-            if quarter && i < 0 {
+            x[k] = lat.site(i);
+            if lat.quarter && i < 0 {
                 depth_sym = depth_sym.max(-i);
             }
         }
@@ -178,32 +259,51 @@ pub fn build<const D: usize>(
         if horizontal_radius(&xr) > rp + 0.5 * l0 {
             return;
         }
-        for kz in -lw..n_zs.max(0) {
-            let depth_plate = if kz < 0 { -kz } else { 0 };
-            if depth_sym == 0 && depth_plate == 0 {
-                continue;
-            }
-            if depth_plate == 0 && kz >= n_zs {
-                continue;
-            }
-            let depth = depth_sym.max(depth_plate);
-            let kind = if depth as usize <= cfg.wall_layers {
-                Kind::Wall
-            } else {
-                Kind::Dummy
-            };
-            x[D - 1] = site(kz);
-            let s = p.push(x, kind, rho);
-            p.wall_distance[s] = (depth as f64 - 0.5) * l0;
-            p.body[s] = if depth_plate >= depth_sym {
-                PLATE
-            } else {
-                SYMMETRY
-            };
-        }
+        push_boundary_column(cfg, lat, p, x, depth_sym, n_zs);
     });
-    let wall_particles = p.len() - fluid_particles;
+}
 
+/// One vertical column of plate / symmetry particles at horizontal position `x`,
+/// `depth_sym` layers behind the symmetry planes, symmetry walls up to layer `n_zs`.
+fn push_boundary_column<const D: usize>(
+    cfg: &FlowTestConfig,
+    lat: &Lattice,
+    p: &mut Particles<D>,
+    mut x: [f64; D],
+    depth_sym: i64,
+    n_zs: i64,
+) {
+    for kz in -lat.lw..n_zs.max(0) {
+        let depth_plate = if kz < 0 { -kz } else { 0 };
+        if depth_sym == 0 && depth_plate == 0 {
+            continue;
+        }
+        if depth_plate == 0 && kz >= n_zs {
+            continue;
+        }
+        let depth = depth_sym.max(depth_plate);
+        let kind = if depth as usize <= cfg.wall_layers {
+            Kind::Wall
+        } else {
+            Kind::Dummy
+        };
+        x[D - 1] = lat.site(kz);
+        let s = p.push(x, kind, lat.rho);
+        p.wall_distance[s] = (depth as f64 - 0.5) * lat.l0;
+        p.body[s] = if depth_plate >= depth_sym {
+            PLATE
+        } else {
+            SYMMETRY
+        };
+    }
+}
+
+/// Motions of the bodies: the cylinder rises by 1.25 × the sample height, the plate
+/// stays (the symmetry planes have no motion). Also returns when the lift ends (s).
+fn wall_motions<const D: usize>(
+    cfg: &FlowTestConfig,
+    height: f64,
+) -> (Vec<Box<dyn WallMotion<D>>>, f64) {
     let stroke = Stroke::<D> {
         direction: {
             let mut d = [0.0; D];
@@ -223,44 +323,44 @@ pub fn build<const D: usize>(
             ramp_s: 0.0,
         }),
     ];
-    let margin = (lw + 2) as f64 * l0;
-    let reach = rp + margin + cfg.cylinder_layers as f64 * l0;
+    (motions, lift_end_s)
+}
+
+/// Simulation box: the plate and the shell with a margin, up to well above the
+/// lifted cylinder.
+fn domain_box<const D: usize>(cfg: &FlowTestConfig, lat: &Lattice) -> Domain<D> {
+    let l0 = lat.l0;
+    let margin = (lat.lw + 2) as f64 * l0;
+    let reach = lat.rp + margin + cfg.cylinder_layers as f64 * l0;
     let mut lo = [-reach; D];
     let mut hi = [reach; D];
-    if quarter {
+    if lat.quarter {
         for v in lo[..D - 1].iter_mut() {
             *v = -margin;
         }
     }
     lo[D - 1] = -margin;
-    hi[D - 1] = 2.5 * height + 10.0 * l0;
+    hi[D - 1] = 2.5 * lat.height + 10.0 * l0;
+    Domain::new(lo, hi)
+}
+
+/// `params` with gravity `gravity_m_s2` (m/s²) pointing down the last axis.
+fn with_gravity(params: &SolverParams, gravity_m_s2: f64, dim: usize) -> SolverParams {
     let mut params = params.clone();
-    let mut g = vec![0.0; D];
-    g[D - 1] = -cfg.gravity_m_s2;
+    let mut g = vec![0.0; dim];
+    g[dim - 1] = -gravity_m_s2;
     params.gravity = Some(g);
-    let rheology = SlurryRheology {
+    params
+}
+
+/// Time-independent slurry rheology of the configured law and parameters.
+fn rheology(cfg: &FlowTestConfig) -> SlurryRheology {
+    SlurryRheology {
         law: cfg.law,
         source: Arc::new(ConstantSource(cfg.rheology)),
         age_at_start_s: 0.0,
         time_factor: 1.0,
-    };
-    let sim = Simulation::new(p, Domain::new(lo, hi), params, Box::new(rheology), motions)?
-        .with_body_slip(vec![cfg.plate, cfg.cylinder_wall, WallSlip::FreeSlip])?;
-    let fraction = if quarter {
-        0.5f64.powi(D as i32 - 1)
-    } else {
-        1.0
-    };
-    let setup = FlowSetup {
-        spacing_m: l0,
-        fluid_particles,
-        wall_particles,
-        model_fraction: fraction,
-        sample_volume: fluid_particles as f64 * l0.powi(D as i32) / fraction,
-        plate_radius_m: rp,
-        lift_end_s,
-    };
-    Ok((sim, setup))
+    }
 }
 
 #[cfg(test)]

@@ -167,6 +167,72 @@ pub fn fit_curve<F>(
 where
     F: Fn(f64, &[f64]) -> f64,
 {
+    check_inputs(x, y, p0)?;
+    let bnds = checked_bounds(bounds, p0.len())?;
+    let prob = Problem {
+        model: &model,
+        x,
+        y,
+        bnds: &bnds,
+        opts,
+    };
+    let mut p = p0.to_vec();
+    clamp(&mut p, &bnds);
+    let mut r = vec![0.0; x.len()];
+    let ssr = prob.residuals(&p, &mut r);
+    if !ssr.is_finite() {
+        return Err(LsqError::BadStart { params: p });
+    }
+    let mut it = Iterate {
+        p,
+        r,
+        ssr,
+        lambda: opts.initial_lambda.max(0.0),
+    };
+    let (iterations, converged) = minimise(&prob, &mut it);
+    let (at_bound, dof, std_errors) = uncertainty(&prob, &it);
+    Ok(FitResult {
+        params: it.p,
+        std_errors,
+        ssr: it.ssr,
+        r_squared: r_squared(y, it.ssr),
+        dof,
+        iterations,
+        converged,
+        at_bound,
+    })
+}
+
+/// At the solution `it`: which parameters are on a bound, the degrees of
+/// freedom n − p and the standard errors (`None` when n ≤ p or JᵀJ is singular).
+fn uncertainty<F>(prob: &Problem<'_, F>, it: &Iterate) -> (Vec<bool>, usize, Option<Vec<f64>>)
+where
+    F: Fn(f64, &[f64]) -> f64,
+{
+    let n = prob.x.len();
+    let np = it.p.len();
+    let at_bound: Vec<bool> =
+        it.p.iter()
+            .zip(prob.bnds)
+            .map(|(&v, &(lo, hi))| v <= lo || v >= hi)
+            .collect();
+    // Covariance at the solution, of the parameters off their bounds (those on a
+    // bound are treated as fixed there and get NaN).
+    let mut jac = vec![0.0; n * np];
+    prob.jacobian(&it.p, &mut jac);
+    let (a, _) = normal_equations(&jac, &it.r, n, np);
+    let dof = n.saturating_sub(np);
+    let std_errors = if dof == 0 {
+        None
+    } else {
+        standard_errors(&a, &at_bound, it.ssr, dof)
+    };
+    (at_bound, dof, std_errors)
+}
+
+/// Reject an empty or oversized parameter vector, empty or mismatched data and
+/// non-finite inputs.
+fn check_inputs(x: &[f64], y: &[f64], p0: &[f64]) -> Result<(), LsqError> {
     let np = p0.len();
     if np == 0 {
         return Err(LsqError::NoParams);
@@ -191,183 +257,234 @@ where
             return Err(LsqError::NonFinite { what, index });
         }
     }
-    let bnds: Vec<(f64, f64)> = match bounds {
-        None => vec![(f64::NEG_INFINITY, f64::INFINITY); np],
-        Some(b) => {
-            if b.len() != np {
-                return Err(LsqError::BoundsLength {
-                    bounds: b.len(),
-                    params: np,
-                });
-            }
-            for (index, &(lower, upper)) in b.iter().enumerate() {
-                if lower.is_nan() || upper.is_nan() || lower > upper {
-                    return Err(LsqError::BadBounds {
-                        index,
-                        lower,
-                        upper,
-                    });
-                }
-            }
-            b.to_vec()
-        }
+    Ok(())
+}
+
+/// The box bounds, one (lower, upper) pair per parameter (±∞ when `bounds` is
+/// `None`), checked for length and emptiness.
+fn checked_bounds(bounds: Option<&[(f64, f64)]>, np: usize) -> Result<Vec<(f64, f64)>, LsqError> {
+    let Some(b) = bounds else {
+        return Ok(vec![(f64::NEG_INFINITY, f64::INFINITY); np]);
     };
-    let clamp = |p: &mut [f64]| {
-        for (v, &(lo, hi)) in p.iter_mut().zip(&bnds) {
-            *v = v.clamp(lo, hi);
+    if b.len() != np {
+        return Err(LsqError::BoundsLength {
+            bounds: b.len(),
+            params: np,
+        });
+    }
+    for (index, &(lower, upper)) in b.iter().enumerate() {
+        if lower.is_nan() || upper.is_nan() || lower > upper {
+            return Err(LsqError::BadBounds {
+                index,
+                lower,
+                upper,
+            });
         }
-    };
-    let n = x.len();
-    let resid = |p: &[f64], r: &mut [f64]| -> f64 {
+    }
+    Ok(b.to_vec())
+}
+
+/// Project `p` into the box `bnds`.
+fn clamp(p: &mut [f64], bnds: &[(f64, f64)]) {
+    for (v, &(lo, hi)) in p.iter_mut().zip(bnds) {
+        *v = v.clamp(lo, hi);
+    }
+}
+
+/// The fixed data of one fit: model, points, bounds and options.
+struct Problem<'a, F> {
+    model: &'a F,
+    x: &'a [f64],
+    y: &'a [f64],
+    bnds: &'a [(f64, f64)],
+    opts: &'a LsqOptions,
+}
+
+impl<F> Problem<'_, F>
+where
+    F: Fn(f64, &[f64]) -> f64,
+{
+    /// Residuals model(xᵢ, p) − yᵢ into `r`; returns their sum of squares.
+    fn residuals(&self, p: &[f64], r: &mut [f64]) -> f64 {
         let mut s = 0.0;
-        for i in 0..n {
-            r[i] = model(x[i], p) - y[i];
-            s += r[i] * r[i];
+        for ((ri, &xi), &yi) in r.iter_mut().zip(self.x).zip(self.y) {
+            *ri = (self.model)(xi, p) - yi;
+            s += *ri * *ri;
         }
         s
-    };
-
-    let mut p = p0.to_vec();
-    clamp(&mut p);
-    let mut r = vec![0.0; n];
-    let mut ssr = resid(&p, &mut r);
-    if !ssr.is_finite() {
-        return Err(LsqError::BadStart { params: p });
     }
-    let y_scale: f64 = y.iter().map(|v| v * v).sum::<f64>().max(f64::MIN_POSITIVE);
-    let mut lambda = opts.initial_lambda.max(0.0);
+
+    /// Finite-difference Jacobian at `p` into `jac` (row-major n × p).
+    fn jacobian(&self, p: &[f64], jac: &mut [f64]) {
+        jacobian(self.model, self.x, p, self.bnds, self.opts, jac);
+    }
+}
+
+/// The current point of the iteration.
+struct Iterate {
+    /// Parameters.
+    p: Vec<f64>,
+    /// Residuals at `p`.
+    r: Vec<f64>,
+    /// Sum of squared residuals at `p`.
+    ssr: f64,
+    /// Marquardt damping λ (–).
+    lambda: f64,
+}
+
+/// The Levenberg–Marquardt iteration from `it`; returns the outer iterations
+/// used and whether a convergence criterion was met.
+fn minimise<F>(prob: &Problem<'_, F>, it: &mut Iterate) -> (usize, bool)
+where
+    F: Fn(f64, &[f64]) -> f64,
+{
+    let n = prob.x.len();
+    let np = it.p.len();
+    let y_scale: f64 = prob
+        .y
+        .iter()
+        .map(|v| v * v)
+        .sum::<f64>()
+        .max(f64::MIN_POSITIVE);
     let mut jac = vec![0.0; n * np];
     let mut trial = vec![0.0; np];
     let mut r_trial = vec![0.0; n];
     let mut iterations = 0;
-    let mut converged = false;
     // Consecutive accepted steps that met a step or reduction criterion: two in a
     // row are needed, so that one heavily damped (tiny) step does not stop the fit.
     let mut stalled = 0;
-
-    while iterations < opts.max_iterations {
-        if ssr <= 1e-30 * y_scale {
-            converged = true; // exact fit to rounding
-            break;
+    while iterations < prob.opts.max_iterations {
+        if it.ssr <= 1e-30 * y_scale {
+            return (iterations, true); // exact fit to rounding
         }
         iterations += 1;
-        jacobian(&model, x, &p, &bnds, opts, &mut jac);
-        let (mut a, mut g) = normal_equations(&jac, &r, n, np);
+        prob.jacobian(&it.p, &mut jac);
+        let (mut a, mut g) = normal_equations(&jac, &it.r, n, np);
         let max_diag = (0..np).map(|j| a[j * np + j]).fold(0.0, f64::max);
         if max_diag == 0.0 {
-            converged = true; // the model does not depend on any parameter
-            break;
+            return (iterations, true); // the model does not depend on any parameter
         }
-        // Active set: a parameter on a bound whose descent direction (−g) points
-        // out of the box is frozen for this step (δⱼ = 0), so that the step of
-        // the others is not spoilt by projecting a step that wanted to leave.
-        for j in 0..np {
-            let (lo, hi) = bnds[j];
-            if (p[j] <= lo && g[j] > 0.0) || (p[j] >= hi && g[j] < 0.0) {
-                for k in 0..np {
-                    a[j * np + k] = 0.0;
-                    a[k * np + j] = 0.0;
-                }
-                a[j * np + j] = max_diag;
-                g[j] = 0.0;
-            }
-        }
-        let mut accepted = false;
-        let mut small_step = false;
-        let mut small_reduction = false;
-        while lambda <= 1e16 {
-            let mut al = a.clone();
-            for j in 0..np {
-                al[j * np + j] += lambda * a[j * np + j].max(1e-12 * max_diag);
-            }
-            let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
-            let Some(delta) = cholesky_solve(&al, &rhs, np) else {
-                lambda = (lambda * 10.0).max(1e-12);
-                continue;
-            };
-            for j in 0..np {
-                trial[j] = p[j] + delta[j];
-            }
-            clamp(&mut trial);
-            let ssr_new = resid(&trial, &mut r_trial);
-            if ssr_new.is_finite() && ssr_new <= ssr {
-                small_step = (0..np).all(|j| {
-                    (trial[j] - p[j]).abs() <= opts.tolerance * (p[j].abs() + opts.tolerance)
-                });
-                small_reduction = ssr - ssr_new <= opts.tolerance * ssr;
-                p.copy_from_slice(&trial);
-                r.copy_from_slice(&r_trial);
-                ssr = ssr_new;
-                lambda = (lambda / 10.0).max(1e-15);
-                accepted = true;
-                break;
-            }
-            lambda = (lambda * 10.0).max(1e-12);
-        }
-        if !accepted {
+        freeze_active_bounds(&mut a, &mut g, &it.p, prob.bnds, max_diag);
+        let Some(small) = damped_step(prob, &a, &g, max_diag, it, &mut trial, &mut r_trial) else {
             // No damped step lowers the SSR: stationary to rounding.
-            converged = true;
-            break;
-        }
-        stalled = if small_step || small_reduction {
-            stalled + 1
-        } else {
-            0
+            return (iterations, true);
         };
+        stalled = if small { stalled + 1 } else { 0 };
         if stalled >= 2 {
-            converged = true;
-            break;
+            return (iterations, true);
         }
     }
+    (iterations, false)
+}
 
-    let at_bound: Vec<bool> = p
-        .iter()
-        .zip(&bnds)
-        .map(|(&v, &(lo, hi))| v <= lo || v >= hi)
-        .collect();
-    // Covariance at the solution, of the parameters off their bounds (those on a
-    // bound are treated as fixed there and get NaN).
-    jacobian(&model, x, &p, &bnds, opts, &mut jac);
-    let (a, _) = normal_equations(&jac, &r, n, np);
-    let dof = n.saturating_sub(np);
-    let inner: Vec<usize> = (0..np).filter(|&j| !at_bound[j]).collect();
-    let std_errors = if dof == 0 {
-        None
-    } else {
-        let m = inner.len();
-        let mut sub = vec![0.0; m * m];
-        for (r_, &i) in inner.iter().enumerate() {
-            for (c_, &k) in inner.iter().enumerate() {
-                sub[r_ * m + c_] = a[i * np + k];
+/// Active set: a parameter on a bound whose descent direction (−g) points out
+/// of the box is frozen for this step (δⱼ = 0), so that the step of the others
+/// is not spoilt by projecting a step that wanted to leave.
+fn freeze_active_bounds(
+    a: &mut [f64],
+    g: &mut [f64],
+    p: &[f64],
+    bnds: &[(f64, f64)],
+    max_diag: f64,
+) {
+    let np = p.len();
+    for j in 0..np {
+        let (lo, hi) = bnds[j];
+        if (p[j] <= lo && g[j] > 0.0) || (p[j] >= hi && g[j] < 0.0) {
+            for k in 0..np {
+                a[j * np + k] = 0.0;
+                a[k * np + j] = 0.0;
             }
+            a[j * np + j] = max_diag;
+            g[j] = 0.0;
         }
-        let inv = if m == 0 {
-            Some(vec![])
-        } else {
-            cholesky_inverse(&sub, m)
+    }
+}
+
+/// Raise the damping until a step of (JᵀJ + λ diag) δ = −Jᵀr lowers the SSR
+/// and accept it into `it` (λ then divided by 10). Returns whether the
+/// accepted step was small (in every parameter or in SSR reduction), or `None`
+/// when no step with λ ≤ 1e16 lowers the SSR.
+fn damped_step<F>(
+    prob: &Problem<'_, F>,
+    a: &[f64],
+    g: &[f64],
+    max_diag: f64,
+    it: &mut Iterate,
+    trial: &mut [f64],
+    r_trial: &mut [f64],
+) -> Option<bool>
+where
+    F: Fn(f64, &[f64]) -> f64,
+{
+    let np = it.p.len();
+    let tol = prob.opts.tolerance;
+    while it.lambda <= 1e16 {
+        let mut al = a.to_vec();
+        for j in 0..np {
+            al[j * np + j] += it.lambda * a[j * np + j].max(1e-12 * max_diag);
+        }
+        let rhs: Vec<f64> = g.iter().map(|v| -v).collect();
+        let Some(delta) = cholesky_solve(&al, &rhs, np) else {
+            it.lambda = (it.lambda * 10.0).max(1e-12);
+            continue;
         };
-        inv.map(|inv| {
-            let s2 = ssr / dof as f64;
-            let mut se = vec![f64::NAN; np];
-            for (r_, &j) in inner.iter().enumerate() {
-                se[j] = (s2 * inv[r_ * m + r_]).sqrt();
-            }
-            se
-        })
+        for j in 0..np {
+            trial[j] = it.p[j] + delta[j];
+        }
+        clamp(trial, prob.bnds);
+        let ssr_new = prob.residuals(trial, r_trial);
+        if ssr_new.is_finite() && ssr_new <= it.ssr {
+            let small_step =
+                (0..np).all(|j| (trial[j] - it.p[j]).abs() <= tol * (it.p[j].abs() + tol));
+            let small_reduction = it.ssr - ssr_new <= tol * it.ssr;
+            it.p.copy_from_slice(trial);
+            it.r.copy_from_slice(r_trial);
+            it.ssr = ssr_new;
+            it.lambda = (it.lambda / 10.0).max(1e-15);
+            return Some(small_step || small_reduction);
+        }
+        it.lambda = (it.lambda * 10.0).max(1e-12);
+    }
+    None
+}
+
+/// Standard errors sqrt(diag(s²·(JᵀJ)⁻¹)), s² = SSR/dof, of the parameters off
+/// their bounds (NaN for those on a bound); `None` when that JᵀJ is singular.
+fn standard_errors(a: &[f64], at_bound: &[bool], ssr: f64, dof: usize) -> Option<Vec<f64>> {
+    let np = at_bound.len();
+    let inner: Vec<usize> = (0..np).filter(|&j| !at_bound[j]).collect();
+    let m = inner.len();
+    let mut sub = vec![0.0; m * m];
+    for (r_, &i) in inner.iter().enumerate() {
+        for (c_, &k) in inner.iter().enumerate() {
+            sub[r_ * m + c_] = a[i * np + k];
+        }
+    }
+    let inv = if m == 0 {
+        Some(vec![])
+    } else {
+        cholesky_inverse(&sub, m)
     };
-    let mean = y.iter().sum::<f64>() / n as f64;
-    let sst: f64 = y.iter().map(|v| (v - mean) * (v - mean)).sum();
-    let r_squared = if sst > 0.0 { 1.0 - ssr / sst } else { f64::NAN };
-    Ok(FitResult {
-        params: p,
-        std_errors,
-        ssr,
-        r_squared,
-        dof,
-        iterations,
-        converged,
-        at_bound,
+    inv.map(|inv| {
+        let s2 = ssr / dof as f64;
+        let mut se = vec![f64::NAN; np];
+        for (r_, &j) in inner.iter().enumerate() {
+            se[j] = (s2 * inv[r_ * m + r_]).sqrt();
+        }
+        se
     })
+}
+
+/// Coefficient of determination 1 − SSR/SST; NaN when all yᵢ are equal.
+fn r_squared(y: &[f64], ssr: f64) -> f64 {
+    let mean = y.iter().sum::<f64>() / y.len() as f64;
+    let sst: f64 = y.iter().map(|v| (v - mean) * (v - mean)).sum();
+    if sst > 0.0 {
+        1.0 - ssr / sst
+    } else {
+        f64::NAN
+    }
 }
 
 /// Finite-difference Jacobian ∂model(xᵢ, p)/∂pⱼ into `jac` (row-major n × p),

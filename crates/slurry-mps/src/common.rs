@@ -5,6 +5,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use mps_core::io::write_atomic;
 use mps_core::runner::{run as run_sim, Probe, RunOptions, RunStats};
+use mps_core::step_info::StepTimings;
 use mps_core::Simulation;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -204,7 +205,8 @@ pub fn drive<const D: usize>(
     Ok(stats)
 }
 
-/// Wall time of the solver phases (s).
+/// Wall time of the solver phases, in seconds ([`TimeSplit::seconds`]) or as a share of
+/// the total ([`TimeSplit::percent`]).
 #[derive(Serialize)]
 pub struct TimeSplit {
     neighbour: f64,
@@ -212,6 +214,30 @@ pub struct TimeSplit {
     ppe: f64,
     viscous: f64,
     rest: f64,
+}
+
+impl TimeSplit {
+    /// Each phase of `t` through `f`.
+    fn map(t: &StepTimings, f: impl Fn(f64) -> f64) -> Self {
+        Self {
+            neighbour: f(t.neighbour_s),
+            assembly: f(t.assembly_s),
+            ppe: f(t.ppe_s),
+            viscous: f(t.viscous_s),
+            rest: f(t.rest_s),
+        }
+    }
+
+    /// The phases in seconds.
+    pub fn seconds(t: &StepTimings) -> Self {
+        Self::map(t, |x| x)
+    }
+
+    /// The phases in percent of their total.
+    pub fn percent(t: &StepTimings) -> Self {
+        let total = t.total().max(1e-12);
+        Self::map(t, |x| 100.0 * x / total)
+    }
 }
 
 /// Run statistics of a summary (particles, steps, wall time, iterations, time split).
@@ -241,13 +267,7 @@ impl RunSummary {
             viscous_iterations_mean: stats.viscous_iterations_mean,
             particle_steps_per_s: particles as f64 * stats.steps as f64
                 / stats.wall_time_s.max(1e-12),
-            time_split_s: TimeSplit {
-                neighbour: t.neighbour_s,
-                assembly: t.assembly_s,
-                ppe: t.ppe_s,
-                viscous: t.viscous_s,
-                rest: t.rest_s,
-            },
+            time_split_s: TimeSplit::seconds(t),
         }
     }
 }

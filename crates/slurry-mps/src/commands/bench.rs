@@ -1,5 +1,6 @@
 //! `slurry-mps bench`: throughput on fixed cases.
 
+use crate::common::TimeSplit;
 use anyhow::{bail, Result};
 use clap::Args;
 use mps_core::cases::dambreak::{front, DamBreakConfig};
@@ -50,16 +51,6 @@ impl<const D: usize> Probe<D> for Steps {
     }
 }
 
-/// Share of the wall time of each solver phase (percent).
-#[derive(Serialize)]
-struct TimeSplitPercent {
-    neighbour: f64,
-    assembly: f64,
-    ppe: f64,
-    viscous: f64,
-    rest: f64,
-}
-
 /// What every bench case reports.
 #[derive(Serialize)]
 struct BenchCore {
@@ -71,13 +62,12 @@ struct BenchCore {
     ppe_iterations_mean: f64,
     viscous_iterations_mean: f64,
     threads: usize,
-    time_split_percent: TimeSplitPercent,
+    time_split_percent: TimeSplit,
 }
 
 impl BenchCore {
     fn new(name: &str, particles: usize, stats: &RunStats) -> Self {
         let t = &stats.timings;
-        let total = t.total().max(1e-12);
         Self {
             case: name.to_string(),
             particles,
@@ -87,13 +77,7 @@ impl BenchCore {
             ppe_iterations_mean: stats.ppe_iterations_mean,
             viscous_iterations_mean: stats.viscous_iterations_mean,
             threads: rayon::current_num_threads(),
-            time_split_percent: TimeSplitPercent {
-                neighbour: 100.0 * t.neighbour_s / total,
-                assembly: 100.0 * t.assembly_s / total,
-                ppe: 100.0 * t.ppe_s / total,
-                viscous: 100.0 * t.viscous_s / total,
-                rest: 100.0 * t.rest_s / total,
-            },
+            time_split_percent: TimeSplit::percent(t),
         }
     }
 }

@@ -472,6 +472,8 @@ fn montecarlo_keys_values_and_identical_on_1_and_2_threads() {
         "5",
         "--cells",
         "60",
+        "--bleeding-model",
+        "kynch",
     ];
     let v1 = run_summary(&[&base[..], &["--threads", "1"]].concat(), &d1);
     let v2 = run_summary(&[&base[..], &["--threads", "2"]].concat(), &d2);
@@ -483,17 +485,17 @@ fn montecarlo_keys_values_and_identical_on_1_and_2_threads() {
         assert!(v1.get(k).is_some(), "missing {k}");
     }
     assert_eq!(v1["samples"], 300);
-    // slurry-mps montecarlo --samples 300 --seed 5 --cells 60 --threads 1 --quiet --out DIR
+    // slurry-mps montecarlo --samples 300 --seed 5 --cells 60 --bleeding-model kynch --threads 1 --quiet --out DIR
     let p = num(&v1, &["p_case2_better_bleeding"]);
-    assert_eq!(p, 289.0 / 300.0);
+    assert_eq!(p, 290.0 / 300.0);
     assert_eq!(num(&v1, &["p_case2_better_working_time"]), 0.0);
     let se = num(&v1, &["p_case2_better_bleeding_stderr"]);
     assert!((se - (p * (1.0 - p) / 300.0).sqrt()).abs() < 1e-12);
     let b = &v1["cases"][0]["bleeding_percent"];
-    assert_at(b, &["p5"], 0.5181472567839185, REPRODUCIBLE);
-    assert_at(b, &["p50"], 2.0673986662751718, REPRODUCIBLE);
-    assert_at(b, &["p95"], 8.978740219291364, REPRODUCIBLE);
-    assert_at(b, &["mean"], 3.0679570642937937, REPRODUCIBLE);
+    assert_at(b, &["p5"], 0.5278869755013564, REPRODUCIBLE);
+    assert_at(b, &["p50"], 2.301412788810131, REPRODUCIBLE);
+    assert_at(b, &["p95"], 19.598457869195045, REPRODUCIBLE);
+    assert_at(b, &["mean"], 5.653918693812912, REPRODUCIBLE);
     assert_at(
         &v1["cases"][1]["bleeding_percent"],
         &["p50"],
@@ -516,9 +518,17 @@ fn montecarlo_keys_values_and_identical_on_1_and_2_threads() {
 #[test]
 fn sensitivity_analytic_rows_values_and_tornado() {
     let d = tmp("sens");
-    // slurry-mps sensitivity --flow-model analytic --cells 100 --quiet --out DIR
+    // slurry-mps sensitivity --flow-model analytic --cells 100 --bleeding-model kynch --quiet --out DIR
     let v = run_summary(
-        &["sensitivity", "--flow-model", "analytic", "--cells", "100"],
+        &[
+            "sensitivity",
+            "--flow-model",
+            "analytic",
+            "--cells",
+            "100",
+            "--bleeding-model",
+            "kynch",
+        ],
         &d,
     );
     let rows = v["rows"].as_array().unwrap();
@@ -557,7 +567,7 @@ fn sensitivity_analytic_rows_values_and_tornado() {
         ),
         (
             "Case-1",
-            "settling_diameter",
+            "bleeding_constant",
             30.0,
             "bleeding",
             70.44205005215842,
@@ -578,7 +588,7 @@ fn sensitivity_analytic_rows_values_and_tornado() {
         ),
         (
             "Case-2",
-            "settling_diameter",
+            "bleeding_constant",
             30.0,
             "bleeding",
             68.27144203564137,
@@ -603,7 +613,7 @@ fn sensitivity_analytic_rows_values_and_tornado() {
 #[test]
 fn temperature_table_values() {
     let d = tmp("temp");
-    // slurry-mps temperature --from 10 --to 30 --step 10 --cells 100 --quiet --out DIR
+    // slurry-mps temperature --from 10 --to 30 --step 10 --cells 100 --bleeding-model kynch --quiet --out DIR
     let v = run_summary(
         &[
             "temperature",
@@ -615,6 +625,8 @@ fn temperature_table_values() {
             "10",
             "--cells",
             "100",
+            "--bleeding-model",
+            "kynch",
         ],
         &d,
     );
@@ -648,8 +660,17 @@ fn temperature_table_values() {
 fn assess_example_at_20_and_30_degrees() {
     let (d20, d30) = (tmp("as20"), tmp("as30"));
     let f = example("mix-assess.toml");
-    let base = ["assess", f.as_str(), "--samples", "200", "--cells", "100"];
-    // slurry-mps assess examples/mix-assess.toml --samples 200 --cells 100 --quiet --out DIR
+    let base = [
+        "assess",
+        f.as_str(),
+        "--samples",
+        "200",
+        "--cells",
+        "100",
+        "--bleeding-model",
+        "kynch",
+    ];
+    // slurry-mps assess examples/mix-assess.toml --samples 200 --cells 100 --bleeding-model kynch --quiet --out DIR
     let v20 = run_summary(&base, &d20);
     // ... --temperature 30
     let v30 = run_summary(&[&base[..], &["--temperature", "30"]].concat(), &d30);
@@ -680,8 +701,20 @@ fn assess_example_at_20_and_30_degrees() {
     // 100 the clear-water level moves in jumps and the bisection ends at 2.48 %).
     let db = tmp("asb");
     let fb = example("mix-assess-bleeding.toml");
-    // slurry-mps assess examples/mix-assess-bleeding.toml --samples 0 --cells 250 --quiet --out DIR
-    let vb = run_summary(&["assess", &fb, "--samples", "0", "--cells", "250"], &db);
+    // slurry-mps assess examples/mix-assess-bleeding.toml --samples 0 --cells 250 --bleeding-model kynch --quiet --out DIR
+    let vb = run_summary(
+        &[
+            "assess",
+            &fb,
+            "--samples",
+            "0",
+            "--cells",
+            "250",
+            "--bleeding-model",
+            "kynch",
+        ],
+        &db,
+    );
     assert_at(
         &vb,
         &["bleeding_rate_percent"],
@@ -850,4 +883,151 @@ fn invert_on_the_emulator_is_a_posterior_with_yield_stress_rising_with_age() {
         ],
         "outside the emulator's range",
     );
+}
+
+#[test]
+fn montecarlo_consolidation_values_and_identical_on_1_and_2_threads() {
+    let (d1, d2) = (tmp("mcc1"), tmp("mcc2"));
+    let base = [
+        "montecarlo",
+        "--samples",
+        "200",
+        "--seed",
+        "5",
+        "--literature-members",
+        "16",
+    ];
+    // slurry-mps montecarlo --samples 200 --seed 5 --literature-members 16 --threads 1 --quiet --out DIR
+    let v1 = run_summary(&[&base[..], &["--threads", "1"]].concat(), &d1);
+    let v2 = run_summary(&[&base[..], &["--threads", "2"]].concat(), &d2);
+    assert_eq!(v1["cells"], 25);
+    assert_eq!(v1["spec"]["literature"].as_array().unwrap().len(), 16);
+    assert_eq!(num(&v1, &["p_case2_better_bleeding"]), 1.0);
+    let b = &v1["cases"][0]["bleeding_percent"];
+    assert_at(b, &["p5"], 1.6459518817919643, REPRODUCIBLE);
+    assert_at(b, &["p50"], 2.5491821832180683, REPRODUCIBLE);
+    assert_at(b, &["p95"], 3.601618200104157, REPRODUCIBLE);
+    assert_at(
+        &v1["cases"][1]["bleeding_percent"],
+        &["p50"],
+        0.11914614370081011,
+        REPRODUCIBLE,
+    );
+    assert_eq!(v1["cases"], v2["cases"]);
+    assert_eq!(v1["spec"], v2["spec"]);
+    let c1 = std::fs::read_to_string(d1.join("samples.csv")).unwrap();
+    assert_eq!(c1, std::fs::read_to_string(d2.join("samples.csv")).unwrap());
+    let header = c1.lines().next().unwrap();
+    assert!(
+        header.contains("case1_bentonite_surface_m2_kg") && header.contains("literature_member")
+    );
+}
+
+#[test]
+fn sensitivity_and_temperature_on_consolidation_values() {
+    let d = tmp("sensc");
+    // slurry-mps sensitivity --flow-model analytic --quiet --out DIR
+    let v = run_summary(&["sensitivity", "--flow-model", "analytic"], &d);
+    assert_eq!(
+        (&v["bleeding_model"], &v["cells"]),
+        (&"consolidation".into(), &400.into())
+    );
+    let rows = v["rows"].as_array().unwrap();
+    let find = |case: &str, p: &str, c: f64| {
+        let row = rows
+            .iter()
+            .find(|r| {
+                r["case"] == case
+                    && r["parameter"] == p
+                    && r["change_percent"].as_f64() == Some(c)
+                    && r["output"] == "bleeding"
+            })
+            .unwrap_or_else(|| panic!("{case} {p} {c}"));
+        num(row, &["response_percent"])
+    };
+    // (case, parameter, change %, bleeding response %)
+    let recorded = [
+        ("Case-1", "yield_stress", 20.0, -21.06),
+        ("Case-1", "bleeding_constant", 30.0, -32.91),
+        ("Case-2", "yield_stress", -20.0, 11.5),
+        ("Case-2", "bleeding_constant", -30.0, 91.79),
+    ];
+    for (case, p, c, want) in recorded {
+        common::assert_recorded(&format!("{case} {p} {c}"), find(case, p, c), want, 1e-3);
+    }
+    // η and γ̇c do not enter the consolidation model.
+    assert_eq!(find("Case-1", "plastic_viscosity", 20.0), 0.0);
+    let d = tmp("tempc");
+    // slurry-mps temperature --from 10 --to 30 --step 10 --quiet --out DIR
+    let v = run_summary(
+        &["temperature", "--from", "10", "--to", "30", "--step", "10"],
+        &d,
+    );
+    // (case, °C, bleeding %): warmer water is thinner (Case-1 bleeds more), a warmer
+    // Case-2 network freezes sooner (it bleeds less).
+    let recorded = [
+        ("Case-1", 10.0, 2.0762518567524313),
+        ("Case-2", 10.0, 0.1529011204161712),
+        ("Case-1", 20.0, 2.499946168479983),
+        ("Case-2", 20.0, 0.09956594851379119),
+        ("Case-1", 30.0, 2.938211835293847),
+        ("Case-2", 30.0, 0.07970310515926782),
+    ];
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), recorded.len());
+    for (r, (case, t, b)) in rows.iter().zip(recorded) {
+        assert_eq!(
+            (r["case"].as_str(), num(r, &["temperature_c"])),
+            (Some(case), t)
+        );
+        assert_at(r, &["bleeding_rate_percent"], b, REPRODUCIBLE);
+    }
+}
+
+#[test]
+fn assess_example_on_consolidation_at_20_and_30_degrees() {
+    let (d20, d30) = (tmp("asc20"), tmp("asc30"));
+    let f = example("mix-assess.toml");
+    let base = [
+        "assess",
+        f.as_str(),
+        "--samples",
+        "200",
+        "--literature-members",
+        "16",
+    ];
+    // slurry-mps assess examples/mix-assess.toml --samples 200 --literature-members 16 --quiet --out DIR
+    let v20 = run_summary(&base, &d20);
+    // ... --temperature 30
+    let v30 = run_summary(&[&base[..], &["--temperature", "30"]].concat(), &d30);
+    assert_eq!(v20["bleeding_model"], "consolidation");
+    assert_eq!(v20["settling_diameter_um"], serde_json::Value::Null);
+    assert_at(
+        &v20,
+        &["bleeding_constant"],
+        61346.30240265758,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v20,
+        &["bleeding_rate_percent"],
+        0.07122120102570628,
+        REPRODUCIBLE,
+    );
+    // Warmer: the network stiffens sooner (Arrhenius) more than the water thins.
+    assert_at(
+        &v30,
+        &["bleeding_rate_percent"],
+        0.04376059119047815,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v20["uncertainty"]["bleeding_percent"],
+        &["p95"],
+        1.1957644853558103,
+        REPRODUCIBLE,
+    );
+    assert_eq!(v20["pass"], true);
+    // The working time is the flow model's: the same as with Kynch.
+    assert_at(&v30, &["working_time_min"], 31.77300274372101, REPRODUCIBLE);
 }

@@ -83,6 +83,7 @@
 pub mod ageing;
 pub mod bleed1d;
 pub mod bleed_test;
+pub mod bleeding_model;
 pub mod consolidation;
 pub mod emulator;
 pub mod flow_test;

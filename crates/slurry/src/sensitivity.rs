@@ -8,7 +8,7 @@
 //! | yield stress τy (whole τy(age) curve) | ±20 % | spread, stoppage time, bleeding |
 //! | plastic viscosity η | ±20 % | spread, stoppage time, bleeding |
 //! | critical shear rate γ̇c | ±50 % | spread, stoppage time, bleeding |
-//! | settling (floc) diameter D of the 1-D model | ±30 % | bleeding |
+//! | the bleeding model's calibrated constant (S_b or D) | ±30 % | bleeding |
 //!
 //! (the paper's ranges, `[sensitivity_paper]` of paper-data.toml).
 //!
@@ -20,14 +20,15 @@
 //!   ([`crate::inverse::RunCache`]: configuration incl. γ̇c, solver settings, τy, η).
 //!   [`FlowChoice::Analytic`]: the Roussel–Coussot stop spread (independent of η and
 //!   γ̇c, so their responses are exactly 0; no stoppage time).
-//! * **Bleeding**: the 1-D model ([`crate::uncertainty::bleeding_fast`], exact) on the
-//!   case's rheology history ([`crate::uncertainty::CaseModel`]).
+//! * **Bleeding**: the case's 1-D bleeding model ([`crate::bleeding_model`]: consolidation
+//!   by default, its constant the bentonite surface S_b; Kynch, its constant the settling
+//!   diameter D) on the case's measured rheology history
+//!   ([`crate::uncertainty::CaseModel::bleeding_source`]).
 
-use crate::bleed1d::Bleed1dParams;
 use crate::flow_test::FlowTestConfig;
 use crate::inverse::{round_param, FlowModel, MpsFlowModel, RunCache};
 use crate::rheology::AgeingSource;
-use crate::uncertainty::{analytic_spread_mm, bleeding_fast, CaseModel, Scaled, UncertaintyError};
+use crate::uncertainty::{analytic_spread_mm, CaseModel, Scaled, UncertaintyError};
 use serde::Serialize;
 
 /// A perturbed parameter.
@@ -40,8 +41,9 @@ pub enum Parameter {
     PlasticViscosity,
     /// Critical shear rate γ̇c.
     CriticalShearRate,
-    /// Settling (floc) diameter of the 1-D bleeding model.
-    SettlingDiameter,
+    /// The calibrated constant of the 1-D bleeding model: the bentonite surface S_b
+    /// (consolidation) or the settling diameter D (Kynch).
+    BleedingConstant,
 }
 
 impl Parameter {
@@ -50,7 +52,7 @@ impl Parameter {
         Self::YieldStress,
         Self::PlasticViscosity,
         Self::CriticalShearRate,
-        Self::SettlingDiameter,
+        Self::BleedingConstant,
     ];
 
     /// Name in summaries (`yield_stress`, …).
@@ -59,7 +61,7 @@ impl Parameter {
             Self::YieldStress => "yield_stress",
             Self::PlasticViscosity => "plastic_viscosity",
             Self::CriticalShearRate => "critical_shear_rate",
-            Self::SettlingDiameter => "settling_diameter",
+            Self::BleedingConstant => "bleeding_constant",
         }
     }
 
@@ -68,7 +70,7 @@ impl Parameter {
         match self {
             Self::YieldStress | Self::PlasticViscosity => 20.0,
             Self::CriticalShearRate => 50.0,
-            Self::SettlingDiameter => 30.0,
+            Self::BleedingConstant => 30.0,
         }
     }
 }
@@ -270,7 +272,7 @@ pub fn run_sensitivity(
         evals += 1;
         let (s0, t0) = flow_run(spec.flow, &base_cfg, cache, &mut mps_runs)?;
         for &(p, change) in &spec.changes {
-            if p == Parameter::SettlingDiameter {
+            if p == Parameter::BleedingConstant {
                 continue;
             }
             for sign in [-1.0, 1.0] {
@@ -280,7 +282,7 @@ pub fn run_sensitivity(
                     Parameter::YieldStress => cfg.rheology.yield_stress_pa *= f,
                     Parameter::PlasticViscosity => cfg.rheology.plastic_viscosity_pa_s *= f,
                     Parameter::CriticalShearRate => cfg.rheology.critical_shear_rate_per_s *= f,
-                    Parameter::SettlingDiameter => unreachable!(),
+                    Parameter::BleedingConstant => unreachable!(),
                 }
                 progress(&format!("{} {} {:+}%", case.name, p.name(), sign * change));
                 evals += 1;
@@ -305,24 +307,26 @@ pub fn run_sensitivity(
             }
         }
         // Bleeding (1-D).
-        let b0 = bleeding_fast(&case.bleed, &case.source)?;
+        let b0 = case.bleed.bleeding_percent(&case.bleeding_source)?;
         for &(p, change) in &spec.changes {
             for sign in [-1.0, 1.0] {
                 let f = 1.0 + sign * change / 100.0;
                 let mut scaled = Scaled {
-                    inner: &case.source,
+                    inner: &case.bleeding_source,
                     tau_y: 1.0,
                     eta: 1.0,
                     gamma_c: 1.0,
                 };
-                let mut params: Bleed1dParams = case.bleed.clone();
+                let mut model = case.bleed.clone();
                 match p {
                     Parameter::YieldStress => scaled.tau_y = f,
                     Parameter::PlasticViscosity => scaled.eta = f,
                     Parameter::CriticalShearRate => scaled.gamma_c = f,
-                    Parameter::SettlingDiameter => params.settling_diameter_m *= f,
+                    Parameter::BleedingConstant => {
+                        model = model.with_constant(f * model.constant());
+                    }
                 }
-                let b = bleeding_fast(&params, &scaled as &dyn AgeingSource)?;
+                let b = model.bleeding_percent(&scaled as &dyn AgeingSource)?;
                 rows.push(SensitivityRow {
                     case: case.name.clone(),
                     parameter: p.name(),
@@ -332,7 +336,13 @@ pub fn run_sensitivity(
                     base_value: b0,
                     value: b,
                     response_percent: 100.0 * (b / b0 - 1.0),
-                    model: format!("1d ({} cells)", case.bleed.cells),
+                    model: format!(
+                        "1d {} ({} cells; constant {} = {:.6e})",
+                        case.bleed.choice().name(),
+                        case.bleed.cells(),
+                        case.bleed.constant_name(),
+                        case.bleed.constant()
+                    ),
                 });
             }
         }
@@ -347,6 +357,7 @@ pub fn run_sensitivity(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bleeding_model::BleedingModelChoice;
 
     fn find<'a>(
         rows: &'a [SensitivityRow],
@@ -363,8 +374,8 @@ mod tests {
     #[test]
     fn signs_analytic_and_1d() {
         let cases = [
-            CaseModel::paper("Case-1", 250).unwrap(),
-            CaseModel::paper("Case-2", 250).unwrap(),
+            CaseModel::paper("Case-1", BleedingModelChoice::Kynch, Some(250)).unwrap(),
+            CaseModel::paper("Case-2", BleedingModelChoice::Kynch, Some(250)).unwrap(),
         ];
         let spec = SensitivitySpec {
             flow: FlowChoice::Analytic,
@@ -379,10 +390,10 @@ mod tests {
             assert!(find(&r.rows, case, "yield_stress", -20.0, "bleeding").response_percent > 0.0);
             // Larger flocs bleed more.
             assert!(
-                find(&r.rows, case, "settling_diameter", 30.0, "bleeding").response_percent > 0.0
+                find(&r.rows, case, "bleeding_constant", 30.0, "bleeding").response_percent > 0.0
             );
             assert!(
-                find(&r.rows, case, "settling_diameter", -30.0, "bleeding").response_percent < 0.0
+                find(&r.rows, case, "bleeding_constant", -30.0, "bleeding").response_percent < 0.0
             );
             // The thin-layer solution does not see η.
             assert_eq!(
@@ -400,7 +411,7 @@ mod tests {
 
     #[test]
     fn more_yield_stress_monotonically_less_bleeding_and_spread() {
-        let case = CaseModel::paper("Case-1", 250).unwrap();
+        let case = CaseModel::paper("Case-1", BleedingModelChoice::Kynch, Some(250)).unwrap();
         let mut prev_b = f64::INFINITY;
         let mut prev_s = f64::INFINITY;
         for f in [0.8, 0.9, 1.0, 1.1, 1.2] {
@@ -410,7 +421,7 @@ mod tests {
                 eta: 1.0,
                 gamma_c: 1.0,
             };
-            let b = bleeding_fast(&case.bleed, &sc).unwrap();
+            let b = case.bleed.bleeding_percent(&sc).unwrap();
             let s = analytic_spread_mm(case.density_kg_m3, sc.params_at(3600.0).yield_stress_pa);
             assert!(b < prev_b && s < prev_s, "factor {f}: {b} % {s} mm");
             prev_b = b;

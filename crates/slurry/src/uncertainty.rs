@@ -46,7 +46,9 @@
 //! the analytic spread at the placement age.
 
 use crate::ageing::{Kww, KwwFitSpec, Param};
-use crate::bleed1d::{Bleed1dError, Bleed1dParams, Column};
+use crate::bleed1d::{Bleed1dError, Bleed1dParams};
+use crate::bleeding_model::{BleedingError, BleedingModel, BleedingModelChoice};
+use crate::consolidation::band::LiteratureMember;
 use crate::flow_test::FlowTestConfig;
 use crate::inverse::roussel_coussot_yield_stress_pa;
 use crate::mix::paper_case;
@@ -72,6 +74,9 @@ pub enum UncertaintyError {
     /// The bleeding model refused its input.
     #[error(transparent)]
     Bleed(#[from] Bleed1dError),
+    /// A bleeding run failed.
+    #[error(transparent)]
+    Bleeding(#[from] BleedingError),
     /// A bad temperature or activation energy.
     #[error(transparent)]
     Temperature(#[from] TemperatureError),
@@ -82,7 +87,7 @@ fn invalid(msg: impl Into<String>) -> UncertaintyError {
 }
 
 /// A mix prepared for the fast models: its rheology at the reference temperature as a
-/// function of age, its density, and the 1-D bleeding parameters of its composition.
+/// function of age, its density, and the 1-D bleeding model of its composition.
 #[derive(Clone, Debug)]
 pub struct CaseModel {
     /// Name for reports.
@@ -92,8 +97,13 @@ pub struct CaseModel {
     /// Rheology at the reference temperature (20 °C) against age; τy must not decrease
     /// with age (checked by [`CaseModel::new`]).
     pub source: PiecewiseLinearSource,
-    /// Parameters of the 1-D bleeding model (composition, settling diameter, cells).
-    pub bleed: Bleed1dParams,
+    /// The rheology history the bleeding model sees: the measured ages only, held after
+    /// the last one (the history its constant was calibrated on; `bleed-1d` holds Table
+    /// 8's 60 min values the same way). The flow outputs (working time, spread) use
+    /// [`Self::source`] with its continuation.
+    pub bleeding_source: PiecewiseLinearSource,
+    /// The 1-D bleeding model (composition, its calibrated constant, cells).
+    pub bleed: BleedingModel,
     /// Measured spread at placement (mm) that the spread scatter is relative to.
     pub reference_spread_mm: f64,
     /// Where the rheology comes from.
@@ -107,7 +117,8 @@ impl CaseModel {
         name: impl Into<String>,
         density_kg_m3: f64,
         source: PiecewiseLinearSource,
-        bleed: Bleed1dParams,
+        bleeding_source: PiecewiseLinearSource,
+        bleed: BleedingModel,
         reference_spread_mm: f64,
         provenance: impl Into<String>,
     ) -> Result<Self, UncertaintyError> {
@@ -136,18 +147,24 @@ impl CaseModel {
             name,
             density_kg_m3,
             source,
+            bleeding_source,
             bleed,
             reference_spread_mm,
             provenance: provenance.into(),
         })
     }
 
-    /// A paper case (Case-1, Case-2) with `cells` cells in the 1-D model: Table 8 at 0,
-    /// 30 and 60 min, linear in between (as `bleed-1d`), continued beyond 60 min to 24 h
-    /// by the Eq. 9 (KWW) fit to Table 8 with the paper's τ fixed (as `fit`; every 10
-    /// min, an extrapolation), η held at its 60 min value; the mix density of the mix
-    /// design; the measured spread at 0 min.
-    pub fn paper(case: &str, cells: usize) -> Result<Self, UncertaintyError> {
+    /// A paper case (Case-1, Case-2) with the bleeding model `model` at `cells` cells
+    /// (`None`: the model's default): Table 8 at 0, 30 and 60 min, linear in between (as
+    /// `bleed-1d`), continued beyond 60 min to 24 h by the Eq. 9 (KWW) fit to Table 8
+    /// with the paper's τ fixed (as `fit`; every 10 min, an extrapolation), η held at its
+    /// 60 min value; the bleeding model sees Table 8 held after 60 min; the mix density
+    /// of the mix design; the measured spread at 0 min.
+    pub fn paper(
+        case: &str,
+        model: BleedingModelChoice,
+        cells: Option<usize>,
+    ) -> Result<Self, UncertaintyError> {
         let p = paper();
         let inv = p
             .rheology_inverse_for(case)
@@ -171,6 +188,8 @@ impl CaseModel {
             .zip(&inv.plastic_viscosity_pa_s)
             .map(|(&t, &e)| RheologyParams::bingham(t, e, gc))
             .collect();
+        let measured = PiecewiseLinearSource::new(ages.clone(), params.clone())
+            .map_err(|e| invalid(format!("{case}: {e}")))?;
         let last = *params.last().expect("Table 8 has ages");
         let end = *ages_s.last().expect("Table 8 has ages");
         let mut a = end + 600.0;
@@ -184,8 +203,7 @@ impl CaseModel {
         let source = PiecewiseLinearSource::new(ages, params)
             .map_err(|e| invalid(format!("{case}: {e}")))?;
         let mix = paper_case(case).map_err(|e| invalid(e.to_string()))?;
-        let mut bleed = Bleed1dParams::for_case(&mix.name)?;
-        bleed.cells = cells;
+        let bleed = BleedingModel::for_case(model, &mix.name, cells)?;
         let spread0 = p
             .flow_measurements_for(&mix.name)
             .find(|m| m.age_min == 0.0)
@@ -195,6 +213,7 @@ impl CaseModel {
             mix.name.clone(),
             mix.design().density_kg_m3,
             source,
+            measured,
             bleed,
             spread0,
             format!(
@@ -283,38 +302,15 @@ pub fn bleeding_fast(
     params: &Bleed1dParams,
     source: &dyn AgeingSource,
 ) -> Result<f64, Bleed1dError> {
-    let drift = params.drift();
-    let mut col = Column::new(params, &drift, source)?;
-    let dur = params.duration_s;
-    let mut t = 0.0;
-    while t < dur {
-        t = (t + params.output_interval_s).min(dur);
-        col.advance_to(t);
-        if col.arrest_age_s().is_some() {
-            break;
-        }
-    }
-    Ok(col.bleeding_percent())
+    crate::bleeding_model::kynch_until_arrest(params, source)
 }
 
-/// Local exponent k of Br ∝ D^k (–) of `case` at its settling diameter: from runs at
-/// 0.7 D and 1.3 D (the paper's ±30 %), k = ln(Br₊/Br₋)/ln(1.3/0.7).
-pub fn bleeding_diameter_exponent(case: &CaseModel) -> Result<f64, UncertaintyError> {
-    let br = |f: f64| {
-        let p = Bleed1dParams {
-            settling_diameter_m: f * case.bleed.settling_diameter_m,
-            ..case.bleed.clone()
-        };
-        bleeding_fast(&p, &case.source)
-    };
-    let (lo, hi) = (br(0.7)?, br(1.3)?);
-    if !(lo > 0.0 && hi > lo) {
-        return Err(invalid(format!(
-            "{}: bleeding does not grow with the settling diameter ({lo} % at 0.7 D, {hi} % at 1.3 D)",
-            case.name
-        )));
-    }
-    Ok((hi / lo).ln() / (1.3f64 / 0.7).ln())
+/// Local exponent k of Br ∝ c^k (–) of `case`'s bleeding constant c (D or S_b) on its
+/// bleeding history ([`BleedingModel::constant_exponent`]).
+pub fn bleeding_constant_exponent(case: &CaseModel) -> Result<f64, UncertaintyError> {
+    case.bleed
+        .constant_exponent(&case.bleeding_source)
+        .map_err(|e| invalid(format!("{}: {e}", case.name)))
 }
 
 /// First real age (min) in [0, `horizon_min`] at which the analytic spread of `source`
@@ -369,14 +365,21 @@ pub struct UncertaintySpec {
     pub diameter_common: bool,
     /// Standard deviation of a spread measurement (mm; default 5, assumed).
     pub spread_std_mm: f64,
-    /// Mean of the bleeding measurement the settling diameter is calibrated to
+    /// Mean of the bleeding measurement the bleeding constant is calibrated to
     /// (percent; default 2.5, Case-1, Table 6).
     pub calibration_bleeding_percent: f64,
     /// Its standard deviation (percent; default 0.3, Table 6).
     pub calibration_bleeding_std_percent: f64,
-    /// Exponent k of Br ∝ D^k of the calibration case (–; default 2; set it with
-    /// [`bleeding_diameter_exponent`]).
-    pub diameter_exponent: f64,
+    /// Exponent k of Br ∝ c^k of the calibration case's bleeding constant c (–; ≠ 0;
+    /// default 2, the Kynch diameter; set it with [`bleeding_constant_exponent`]).
+    pub constant_exponent: f64,
+    /// The literature ensemble of the consolidation model: (φg, m, r) drawn from their
+    /// ranges, each with S_b calibrated on the calibration measurement
+    /// ([`crate::consolidation::band::literature_ensemble`]). Each sample of a
+    /// consolidation study picks one member (common to the cases of the sample): the
+    /// model-form uncertainty that the settling-diameter factor is for Kynch. Empty
+    /// (default) for Kynch.
+    pub literature: Vec<LiteratureMember>,
     /// Mean temperature (°C; default 20).
     pub temperature_mean_c: f64,
     /// Standard deviation of the temperature (°C; default 2).
@@ -402,7 +405,8 @@ impl Default for UncertaintySpec {
             spread_std_mm: 5.0,
             calibration_bleeding_percent: 2.5,
             calibration_bleeding_std_percent: 0.3,
-            diameter_exponent: 2.0,
+            constant_exponent: 2.0,
+            literature: Vec::new(),
             temperature_mean_c: 20.0,
             temperature_std_c: 2.0,
             arrhenius: Arrhenius::default(),
@@ -449,10 +453,10 @@ impl UncertaintySpec {
                 self.calibration_bleeding_percent
             )));
         }
-        if !(self.diameter_exponent > 0.0 && self.diameter_exponent.is_finite()) {
+        if !(self.constant_exponent != 0.0 && self.constant_exponent.is_finite()) {
             return Err(invalid(format!(
-                "diameter_exponent = {}: must be > 0",
-                self.diameter_exponent
+                "constant_exponent = {}: must be finite and non-zero",
+                self.constant_exponent
             )));
         }
         check_temperature_c("mean temperature", self.temperature_mean_c)?;
@@ -506,8 +510,11 @@ pub struct CaseInputs {
     pub eta_factor: f64,
     /// Factor on γ̇c (–).
     pub gamma_c_factor: f64,
-    /// Settling diameter (m).
-    pub settling_diameter_m: f64,
+    /// The bleeding model's constant: settling diameter D (m, Kynch) or bentonite
+    /// specific surface S_b (m²/kg, consolidation).
+    pub bleeding_constant: f64,
+    /// The literature-ensemble member (consolidation; `None` for Kynch).
+    pub literature_member: Option<usize>,
 }
 
 /// The outputs of one case in one sample.
@@ -537,7 +544,8 @@ pub struct SampleResult {
 }
 
 /// Draw the inputs of sample `index`: temperature (°C), calibration bleeding (percent)
-/// and one [`CaseInputs`] per case. Always the same number of draws in the same order.
+/// and one [`CaseInputs`] per case. Always the same number of draws in the same order
+/// (the literature member last, so the Kynch draws are those of earlier versions).
 pub fn sample_inputs(
     cases: &[CaseModel],
     spec: &UncertaintySpec,
@@ -550,31 +558,60 @@ pub fn sample_inputs(
     let cal = (spec.calibration_bleeding_percent
         + spec.calibration_bleeding_std_percent * normal(&mut rng))
     .max(0.02 * spec.calibration_bleeding_percent);
-    let cal_factor = (cal / spec.calibration_bleeding_percent).powf(1.0 / spec.diameter_exponent);
+    let cal_factor = (cal / spec.calibration_bleeding_percent).powf(1.0 / spec.constant_exponent);
     let d_common = lognormal_factor(spec.diameter_rel_std, normal(&mut rng));
+    let draws: Vec<[f64; 5]> = cases
+        .iter()
+        .map(|_| std::array::from_fn(|_| normal(&mut rng)))
+        .collect();
+    let member = ((rng.gen::<f64>() * spec.literature.len() as f64) as usize)
+        .min(spec.literature.len().saturating_sub(1));
     let inputs = cases
         .iter()
-        .map(|c| {
-            let z_tau = normal(&mut rng);
-            let z_spread = normal(&mut rng);
-            let z_eta = normal(&mut rng);
-            let z_gc = normal(&mut rng);
-            let z_d = normal(&mut rng);
+        .zip(&draws)
+        .map(|(c, &[z_tau, z_spread, z_eta, z_gc, z_d])| {
             let eps = (spec.spread_std_mm * z_spread / c.reference_spread_mm).max(-0.5);
-            let d_factor = if spec.diameter_common {
-                d_common
-            } else {
-                lognormal_factor(spec.diameter_rel_std, z_d)
+            let (bleeding_constant, literature_member) = match &c.bleed {
+                BleedingModel::Kynch(p) => {
+                    let d_factor = if spec.diameter_common {
+                        d_common
+                    } else {
+                        lognormal_factor(spec.diameter_rel_std, z_d)
+                    };
+                    (p.settling_diameter_m * cal_factor * d_factor, None)
+                }
+                BleedingModel::Consolidation(p) => match spec.literature.get(member) {
+                    Some(m) => (
+                        m.bentonite_specific_surface_m2_kg * cal_factor,
+                        Some(member),
+                    ),
+                    None => (p.bentonite_specific_surface_m2_kg * cal_factor, None),
+                },
             };
             CaseInputs {
                 tau_y_factor: lognormal_factor(spec.tau_y_rel_std, z_tau) * (1.0 + eps).powi(-5),
                 eta_factor: lognormal_factor(spec.eta_rel_std, z_eta),
                 gamma_c_factor: lognormal_factor(spec.gamma_c_rel_std, z_gc),
-                settling_diameter_m: c.bleed.settling_diameter_m * cal_factor * d_factor,
+                bleeding_constant,
+                literature_member,
             }
         })
         .collect();
     (t, cal, inputs)
+}
+
+/// The bleeding model of `case` with the sampled constant and literature member.
+fn sampled_model(case: &CaseModel, inputs: &CaseInputs, spec: &UncertaintySpec) -> BleedingModel {
+    let model = case.bleed.with_constant(inputs.bleeding_constant);
+    match (
+        model,
+        inputs
+            .literature_member
+            .and_then(|k| spec.literature.get(k)),
+    ) {
+        (BleedingModel::Consolidation(p), Some(m)) => BleedingModel::Consolidation(m.apply(&p)),
+        (model, _) => model,
+    }
 }
 
 /// Evaluate one case with given inputs at temperature `temperature_c` (°C).
@@ -585,18 +622,18 @@ pub fn evaluate_case(
     spec: &UncertaintySpec,
 ) -> Result<CaseSample, UncertaintyError> {
     let clock = EquivalentAge::constant(spec.arrhenius, temperature_c)?;
-    let scaled = Scaled {
-        inner: &case.source,
+    let scale = |inner| Scaled {
+        inner,
         tau_y: inputs.tau_y_factor,
         eta: inputs.eta_factor,
         gamma_c: inputs.gamma_c_factor,
     };
-    let src = AtTemperature::new(&scaled, clock.clone());
-    let params = Bleed1dParams {
-        settling_diameter_m: inputs.settling_diameter_m,
-        ..case.bleed.clone()
-    };
-    let bleeding_percent = bleeding_fast(&params, &src)?;
+    let scaled = scale(&case.source);
+    let bleeding_scaled = scale(&case.bleeding_source);
+    let bleeding_src = AtTemperature::new(&bleeding_scaled, clock.clone());
+    let bleeding_percent = sampled_model(case, inputs, spec)
+        .at_temperature(temperature_c)
+        .bleeding_percent(&bleeding_src)?;
     let working_time_min = working_time_min(
         &scaled,
         &clock,
@@ -604,6 +641,7 @@ pub fn evaluate_case(
         spec.threshold_mm,
         spec.horizon_min,
     );
+    let src = AtTemperature::new(&scaled, clock.clone());
     let ty = src.params_at(spec.placement_age_min * 60.0).yield_stress_pa;
     Ok(CaseSample {
         inputs: *inputs,
@@ -818,23 +856,31 @@ mod tests {
     use super::*;
     use crate::bleed1d::{paper_source, run, ViscosityHistory};
 
+    /// The paper cases with the Kynch model.
     fn cases(cells: usize) -> Vec<CaseModel> {
         vec![
-            CaseModel::paper("Case-1", cells).unwrap(),
-            CaseModel::paper("Case-2", cells).unwrap(),
+            CaseModel::paper("Case-1", BleedingModelChoice::Kynch, Some(cells)).unwrap(),
+            CaseModel::paper("Case-2", BleedingModelChoice::Kynch, Some(cells)).unwrap(),
         ]
+    }
+
+    fn kynch(c: &CaseModel) -> &Bleed1dParams {
+        match &c.bleed {
+            BleedingModel::Kynch(p) => p,
+            BleedingModel::Consolidation(_) => panic!("not Kynch"),
+        }
     }
 
     #[test]
     fn fast_bleeding_equals_full_run_and_extension_keeps_table8() {
         for c in cases(250) {
-            let fast = bleeding_fast(&c.bleed, &c.source).unwrap();
-            let full = run(&c.bleed, &c.source).unwrap().bleeding_rate_percent;
+            let fast = bleeding_fast(kynch(&c), &c.source).unwrap();
+            let full = run(kynch(&c), &c.source).unwrap().bleeding_rate_percent;
             assert!((fast - full).abs() < 1e-12, "{}: {fast} vs {full}", c.name);
             // The KWW continuation beyond 60 min does not change the base case: both
             // cases are arrested before 60 min.
             let t8 = paper_source(&c.name, ViscosityHistory::TimeDependent).unwrap();
-            let held = run(&c.bleed, t8.as_ref()).unwrap().bleeding_rate_percent;
+            let held = run(kynch(&c), t8.as_ref()).unwrap().bleeding_rate_percent;
             assert!((fast - held).abs() < 1e-12, "{}: {fast} vs {held}", c.name);
         }
     }

@@ -113,8 +113,8 @@ fn report(a: &AssessArgs, s: &AssessStudy, figure: Option<&str>) -> Report {
     r.paragraph(format!(
         "Produced by `slurry-mps assess {}` at **{} °C**. Yield stress from each measured spread by the \
          analytic Roussel–Coussot inversion; working time = first age at which the analytic spread falls \
-         below {} mm (rheology on Arrhenius equivalent age); bleeding from the 1-D model (settling diameter {:.1} µm, {}).",
-        a.file.display(), s.temperature_c, a.study.unc.threshold, s.settling_diameter_um, s.settling_diameter_provenance
+         below {} mm (rheology on Arrhenius equivalent age); bleeding from the 1-D {} model ({} = {:.6e}, {}).",
+        a.file.display(), s.temperature_c, a.study.unc.threshold, s.bleeding_model, s.bleeding_constant_name, s.bleeding_constant, s.bleeding_constant_provenance
     ));
     let mut t = Table::new(["age (min)", "spread (mm)", "τy (Pa)"]).align([Align::Right; 3]);
     for p in &s.inverted_rheology {

@@ -5,6 +5,7 @@
 use crate::common::{write_csv, write_summary};
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use slurry::bleeding_model::BleedingModel;
 use slurry::study::{montecarlo_study, MonteCarloOptions, MonteCarloStudy};
 use slurry_plot::plot::{Figure, Histogram};
 use std::path::{Path, PathBuf};
@@ -37,16 +38,25 @@ struct Summary<'a> {
     figures: Vec<String>,
 }
 
-/// Per-case columns of samples.csv.
+/// Per-case columns of samples.csv (the fourth is the bleeding model's constant: see
+/// [`constant_column`]).
 const CASE_COLUMNS: [&str; 7] = [
     "tau_y_factor",
     "eta_factor",
     "gamma_c_factor",
-    "settling_diameter_um",
+    "",
     "bleeding_percent",
     "working_time_min",
     "spread_at_placement_mm",
 ];
+
+/// Column name and factor from SI of the bleeding constant of `m`.
+fn constant_column(m: &BleedingModel) -> (&'static str, f64) {
+    match m {
+        BleedingModel::Consolidation(_) => ("bentonite_surface_m2_kg", 1.0),
+        BleedingModel::Kynch(_) => ("settling_diameter_um", 1e6),
+    }
+}
 
 /// Entry point.
 pub fn run(a: MonteCarloArgs) -> Result<()> {
@@ -82,17 +92,19 @@ fn write_samples(s: &MonteCarloStudy, o: &Path) -> Result<()> {
         .samples
         .iter()
         .map(|x| {
+            let member = x.cases.first().and_then(|c| c.inputs.literature_member);
             let mut r = vec![
                 x.index as f64,
                 x.temperature_c,
                 x.calibration_bleeding_percent,
+                member.map_or(-1.0, |m| m as f64),
             ];
-            for c in &x.cases {
+            for (c, m) in x.cases.iter().zip(&s.case_models) {
                 r.extend([
                     c.inputs.tau_y_factor,
                     c.inputs.eta_factor,
                     c.inputs.gamma_c_factor,
-                    c.inputs.settling_diameter_m * 1e6,
+                    c.inputs.bleeding_constant * constant_column(&m.bleed).1,
                     c.bleeding_percent,
                     c.working_time_min.unwrap_or(f64::INFINITY),
                     c.spread_at_placement_mm,
@@ -105,10 +117,16 @@ fn write_samples(s: &MonteCarloStudy, o: &Path) -> Result<()> {
         "sample".to_string(),
         "temperature_c".into(),
         "calibration_bleeding_percent".into(),
+        "literature_member".into(),
     ];
     for c in &s.case_models {
         let n = c.name.to_lowercase().replace('-', "");
-        header.extend(CASE_COLUMNS.iter().map(|f| format!("{n}_{f}")));
+        let constant = constant_column(&c.bleed).0;
+        header.extend(
+            CASE_COLUMNS
+                .iter()
+                .map(|f| format!("{n}_{}", if f.is_empty() { constant } else { f })),
+        );
     }
     write_csv(Some(o), "samples.csv", &header, &rows)
 }

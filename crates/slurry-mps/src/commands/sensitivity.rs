@@ -122,13 +122,14 @@ fn write_rows_csv(s: &SensitivityStudy, o: &Path) -> Result<()> {
 fn print_table(a: &SensitivityArgs, s: &SensitivityStudy) {
     let o = &a.study;
     println!(
-        "sensitivity ({} flow model at {} min, 1-D bleeding at {} cells); response % for − / + change",
+        "sensitivity ({} flow model at {} min, 1-D {} bleeding at {} cells); response % for − / + change",
         match o.flow_model {
             SensitivityFlowModel::Mps => format!("MPS l0 = {} mm", o.particle_size),
             SensitivityFlowModel::Analytic => "analytic".into(),
         },
         o.age,
-        o.cells
+        s.bleeding_model,
+        s.cells
     );
     print!("{:<20} {:<14} {:>6}", "parameter", "output", "change");
     for c in &s.cases {

@@ -77,6 +77,63 @@ pub struct Band {
     pub calibrated_surface_p05_p50_p95_m2_kg: [f64; 3],
 }
 
+/// One member of a literature ensemble: sampled (φg, m, r) and the bentonite surface
+/// S_b calibrated with them on the calibration measurement.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct LiteratureMember {
+    /// Gel point φg (–).
+    pub gel_point: f64,
+    /// Exponent m of Py (–).
+    pub yield_exponent: f64,
+    /// r = Py(φ0)/τy (–).
+    pub compressive_to_shear_ratio: f64,
+    /// Calibrated S_b (m²/kg).
+    pub bentonite_specific_surface_m2_kg: f64,
+}
+
+impl LiteratureMember {
+    /// `p` with the member's (φg, m, r); S_b is left as in `p` (the sampler sets it).
+    pub fn apply(&self, p: &ConsolidationParams) -> ConsolidationParams {
+        ConsolidationParams {
+            gel_point: self.gel_point,
+            yield_exponent: self.yield_exponent,
+            compressive_to_shear_ratio: self.compressive_to_shear_ratio,
+            ..p.clone()
+        }
+    }
+}
+
+/// `members` members of the literature ensemble of `ranges` with `seed` (the same
+/// draws as [`band`]'s samples), each calibrated by the secant method on `calibration`
+/// (parameters, rheology, target percent). Rayon over the members, collected in order.
+pub fn literature_ensemble(
+    ranges: &LiteratureRanges,
+    calibration: (&ConsolidationParams, &dyn AgeingSource, f64),
+    members: usize,
+    seed: u64,
+) -> Result<Vec<LiteratureMember>, ConsolidationError> {
+    let (cal_p, cal_src, target) = calibration;
+    (0..members as u64)
+        .into_par_iter()
+        .map(|i| {
+            let (g, m, r) = draw(ranges, seed, i);
+            let mut member = LiteratureMember {
+                gel_point: g,
+                yield_exponent: m,
+                compressive_to_shear_ratio: r,
+                bentonite_specific_surface_m2_kg: 0.0,
+            };
+            member.bentonite_specific_surface_m2_kg = calibrate_secant(
+                &member.apply(cal_p),
+                cal_src,
+                target,
+                cal_p.bentonite_specific_surface_m2_kg,
+            )?;
+            Ok(member)
+        })
+        .collect()
+}
+
 /// One sample: its calibrated surface (m²/kg) and (bleeding %, settlement mm) of each
 /// prediction.
 type Sample = (f64, Vec<(f64, f64)>);

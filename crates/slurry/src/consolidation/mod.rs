@@ -33,7 +33,8 @@ mod tridiag;
 
 pub use calibrate::{calibrate, SurfaceCalibration};
 pub use params::{
-    ConsolidationParams, PermeabilityChoice, YieldAgeing, CALIBRATED_BENTONITE_SURFACE_M2_KG,
+    water_viscosity_pa_s, ConsolidationParams, PermeabilityChoice, YieldAgeing,
+    CALIBRATED_BENTONITE_SURFACE_M2_KG, WATER_VISCOSITY_20C_PA_S,
 };
 pub use run::{run, run_with_scale, ConsolidationError, ConsolidationResult, ConsolidationRow};
 

@@ -13,6 +13,19 @@ use serde::{Deserialize, Serialize};
 /// `calibrated_surface_is_reproducible` checks that the two agree.
 pub const CALIBRATED_BENTONITE_SURFACE_M2_KG: f64 = 54_289.0;
 
+/// Viscosity of the pore water at 20 °C (Pa·s), the default of
+/// [`ConsolidationParams::water_viscosity_pa_s`].
+pub const WATER_VISCOSITY_20C_PA_S: f64 = 1.002e-3;
+
+/// Viscosity of water (Pa·s) at `t_c` (°C): the Vogel equation μ = A 10^(B/(T − C)),
+/// A = 2.414e-5 Pa·s, B = 247.8 K, C = 140 K (within 2.5 % from 0 to 370 °C), scaled to
+/// [`WATER_VISCOSITY_20C_PA_S`] at 20 °C (a factor 1.0002). 1.300 mPa·s at 10 °C and
+/// 0.797 at 30 °C (tables: 1.306, 0.797).
+pub fn water_viscosity_pa_s(t_c: f64) -> f64 {
+    let vogel = |t: f64| 2.414e-5 * 10f64.powf(247.8 / (t + 273.15 - 140.0));
+    WATER_VISCOSITY_20C_PA_S * vogel(t_c) / vogel(20.0)
+}
+
 /// How the permeability is given.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -61,7 +74,8 @@ pub struct ConsolidationParams {
     pub cement_density_kg_m3: f64,
     /// Bentonite grain density (kg/m³; default 2600, Section 3.1).
     pub bentonite_density_kg_m3: f64,
-    /// Pore-water viscosity μ (Pa·s; default 1.002e-3, water at 20 °C).
+    /// Pore-water viscosity μ (Pa·s; default 1.002e-3, water at 20 °C; the studies at
+    /// another temperature set [`water_viscosity_pa_s`] of it).
     pub water_viscosity_pa_s: f64,
     /// Permeability law (default `kozeny-carman`).
     pub permeability: PermeabilityChoice,
@@ -127,7 +141,7 @@ impl ConsolidationParams {
             water_density_kg_m3: k.water_density_kg_m3,
             cement_density_kg_m3: k.cement_density_kg_m3,
             bentonite_density_kg_m3: k.bentonite_density_kg_m3,
-            water_viscosity_pa_s: 1.002e-3,
+            water_viscosity_pa_s: WATER_VISCOSITY_20C_PA_S,
             permeability: PermeabilityChoice::KozenyCarman,
             cement_specific_surface_m2_kg: 330.0,
             bentonite_specific_surface_m2_kg: CALIBRATED_BENTONITE_SURFACE_M2_KG,

@@ -19,6 +19,9 @@ pub enum FastStudyError {
     /// The 1-D bleeding model refused its input.
     #[error(transparent)]
     Bleed(#[from] Bleed1dError),
+    /// A bleeding run failed.
+    #[error(transparent)]
+    Bleeding(#[from] crate::bleeding_model::BleedingError),
     /// The consolidation bleeding model refused its input or failed.
     #[error(transparent)]
     Consolidation(#[from] crate::consolidation::ConsolidationError),

@@ -5,10 +5,11 @@ use super::fast_error::{invalid, FastStudyError};
 use super::spot_check::{spot_checks, SpotCheck};
 use super::stats_summary::StatsSummary;
 use super::uncertainty_options::UncertaintyOptions;
+use crate::bleeding_model::BleedingModelChoice;
 use crate::flow_test::FlowTestConfig;
 use crate::paper::paper;
 use crate::uncertainty::{
-    bleeding_diameter_exponent, normal_cdf, probability, run_monte_carlo, CaseModel, MonteCarloRun,
+    bleeding_constant_exponent, normal_cdf, probability, run_monte_carlo, CaseModel, MonteCarloRun,
     Probability, UncertaintySpec,
 };
 use serde::Serialize;
@@ -162,17 +163,24 @@ pub struct MonteCarloStudy {
     pub case_models: Vec<CaseModel>,
 }
 
-/// The paper cases and the spec (diameter exponent of Case-1) at mean temperature `t_c`.
+/// The paper cases and the spec at mean temperature `t_c`: the exponent of Case-1's
+/// bleeding constant and, for consolidation, the literature ensemble calibrated on
+/// Case-1 (seeded with `seed`).
 pub fn paper_setup(
-    unc: &UncertaintyOptions,
+    o: &MonteCarloOptions,
     t_c: f64,
 ) -> Result<(Vec<CaseModel>, UncertaintySpec), FastStudyError> {
-    let cases = vec![
-        CaseModel::paper("Case-1", unc.cells)?,
-        CaseModel::paper("Case-2", unc.cells)?,
-    ];
-    let mut spec = unc.spec(t_c)?;
-    spec.diameter_exponent = bleeding_diameter_exponent(&cases[0])?;
+    let case = |name| -> Result<CaseModel, FastStudyError> {
+        let mut c = CaseModel::paper(name, o.unc.bleeding_model, None)?;
+        c.bleed = o.unc.resolution(&c.bleed);
+        Ok(c)
+    };
+    let cases = vec![case("Case-1")?, case("Case-2")?];
+    let mut spec = o.unc.spec(t_c)?;
+    spec.literature = o
+        .unc
+        .literature(&cases[0], spec.calibration_bleeding_percent, o.seed)?;
+    spec.constant_exponent = bleeding_constant_exponent(&cases[0])?;
     Ok((cases, spec))
 }
 
@@ -203,7 +211,7 @@ fn check(o: &MonteCarloOptions) -> Result<(), FastStudyError> {
 pub fn montecarlo_study(o: &MonteCarloOptions) -> Result<MonteCarloStudy, FastStudyError> {
     let start = Instant::now();
     check(o)?;
-    let (cases, spec) = paper_setup(&o.unc, o.temperature)?;
+    let (cases, spec) = paper_setup(o, o.temperature)?;
     let run = run_monte_carlo(&cases, &spec, o.samples, o.seed)?;
     let p_bleed = run.p_bleeds_less(0, 1);
     let p_work = run.p_works_longer(0, 1);
@@ -237,9 +245,12 @@ pub fn montecarlo_study(o: &MonteCarloOptions) -> Result<MonteCarloStudy, FastSt
             CaseSummary::of(&run, 1, &cases[1].name, spec.threshold_mm),
         ],
         spec,
-        cells: o.unc.cells,
+        cells: cases[0].bleed.cells(),
         models: MonteCarloModels {
-            bleeding: "1-D Kynch model (slurry::bleed1d), stopped at the wall-plug arrest (exact for a non-decreasing tau_y)",
+            bleeding: match o.unc.bleeding_model {
+                BleedingModelChoice::Consolidation => "1-D consolidation model (slurry::consolidation) at 25 cells and 300 s steps, on Table 8 held after 60 min; model form: one member of the literature ensemble (phi_g, m, r, with S_b calibrated on Case-1) per sample; S_b x (B/2.5)^(1/k) for the calibration scatter",
+                BleedingModelChoice::Kynch => "1-D Kynch model (slurry::bleed1d), stopped at the wall-plug arrest (exact for a non-decreasing tau_y)",
+            },
             flow: "analytic: Roussel-Coussot thin-layer stop spread (vs 3-D MPS at 2 mm: -0.3 % at 15 Pa, -4.7 % at 10 Pa, -12.9 % at 5 Pa)",
             rheology: vec![cases[0].provenance.clone(), cases[1].provenance.clone()],
         },

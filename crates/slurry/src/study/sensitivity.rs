@@ -6,6 +6,7 @@ use super::fast_error::FastStudyError;
 use super::paper_ranges::paper_sensitivity_range;
 use super::progress::{Progress, ProgressEvent};
 use super::uncertainty_options::{check_cells, paper_case_names};
+use crate::bleeding_model::BleedingModelChoice;
 use crate::inverse::RunCache;
 use crate::sensitivity::{run_sensitivity, FlowChoice, Parameter, SensitivityRow, SensitivitySpec};
 use crate::uncertainty::CaseModel;
@@ -51,13 +52,16 @@ pub struct SensitivityOptions {
     /// Change of the critical shear rate (percent; default 50).
     #[cfg_attr(feature = "clap", arg(long, value_name = "PCT", default_value_t = SensitivityOptions::default().gamma_c_change))]
     pub gamma_c_change: f64,
-    /// Change of the settling (floc) diameter of the 1-D bleeding model (percent;
-    /// default 30).
+    /// Change of the calibrated constant of the 1-D bleeding model: the bentonite surface
+    /// S_b (consolidation) or the settling diameter D (Kynch) (percent; default 30).
     #[cfg_attr(feature = "clap", arg(long, value_name = "PCT", default_value_t = SensitivityOptions::default().diameter_change))]
     pub diameter_change: f64,
-    /// Cells of the 1-D bleeding model (default 1000).
-    #[cfg_attr(feature = "clap", arg(long, value_name = "N", default_value_t = SensitivityOptions::default().cells))]
-    pub cells: usize,
+    /// Cells of the 1-D bleeding model (default: 400 for consolidation, 1000 for Kynch).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "N"))]
+    pub cells: Option<usize>,
+    /// The 1-D bleeding model (default consolidation; `kynch` for comparison).
+    #[cfg_attr(feature = "clap", arg(long, value_enum, default_value_t = BleedingModelChoice::default()))]
+    pub bleeding_model: BleedingModelChoice,
 }
 
 impl Default for SensitivityOptions {
@@ -71,7 +75,8 @@ impl Default for SensitivityOptions {
             eta_change: 20.0,
             gamma_c_change: 50.0,
             diameter_change: 30.0,
-            cells: 1000,
+            cells: None,
+            bleeding_model: BleedingModelChoice::default(),
         }
     }
 }
@@ -84,7 +89,7 @@ impl SensitivityOptions {
                 (Parameter::YieldStress, self.tau_y_change),
                 (Parameter::PlasticViscosity, self.eta_change),
                 (Parameter::CriticalShearRate, self.gamma_c_change),
-                (Parameter::SettlingDiameter, self.diameter_change),
+                (Parameter::BleedingConstant, self.diameter_change),
             ],
             age_min: self.age,
             flow: match self.flow_model {
@@ -101,10 +106,10 @@ impl SensitivityOptions {
     /// The checked case models of the options.
     pub fn cases(&self) -> Result<Vec<CaseModel>, FastStudyError> {
         let names = paper_case_names(&self.case)?;
-        check_cells(self.cells)?;
+        self.cells.map_or(Ok(()), check_cells)?;
         Ok(names
             .iter()
-            .map(|n| CaseModel::paper(n, self.cells))
+            .map(|n| CaseModel::paper(n, self.bleeding_model, self.cells))
             .collect::<Result<Vec<_>, _>>()?)
     }
 }
@@ -151,6 +156,8 @@ pub struct SensitivityStudy {
     pub flow_age_min: f64,
     /// Cells of the 1-D model.
     pub cells: usize,
+    /// The 1-D bleeding model (`consolidation`, `kynch`).
+    pub bleeding_model: &'static str,
     /// MPS runs made (cache misses).
     pub mps_runs: usize,
     /// Flow evaluations requested.
@@ -231,13 +238,15 @@ pub fn sensitivity_study(
         });
         done += 1;
     })?;
+    let cells = cases.first().map_or(0, |c| c.bleed.cells());
     let names: Vec<String> = cases.into_iter().map(|c| c.name).collect();
     Ok(SensitivityStudy {
         comparison: comparison(&res.rows, &names),
         rows: res.rows,
         flow_model: spec.flow,
         flow_age_min: o.age,
-        cells: o.cells,
+        cells,
+        bleeding_model: o.bleeding_model.name(),
         mps_runs: res.mps_runs,
         flow_evaluations: res.flow_evaluations,
         wall_time_s: start.elapsed().as_secs_f64(),
@@ -260,7 +269,7 @@ mod tests {
         let o = SensitivityOptions {
             case: "Case-1".into(),
             flow_model: SensitivityFlowModel::Analytic,
-            cells: 100,
+            cells: Some(100),
             ..Default::default()
         };
         let s = sensitivity_study(&o, &RunCache::in_memory(), &no_progress).unwrap();

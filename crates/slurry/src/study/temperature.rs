@@ -3,8 +3,9 @@
 
 use super::fast_error::{invalid, FastStudyError};
 use super::uncertainty_options::{arrhenius_of, check_cells, paper_case_names};
+use crate::bleeding_model::BleedingModelChoice;
 use crate::temperature::{check_temperature_c, AtTemperature, EquivalentAge};
-use crate::uncertainty::{bleeding_fast, working_time_min, CaseModel};
+use crate::uncertainty::{working_time_min, CaseModel};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -31,9 +32,12 @@ pub struct TemperatureOptions {
         arg(long, value_name = "KJ_MOL", allow_negative_numbers = true)
     )]
     pub activation_energy: Option<f64>,
-    /// Cells of the 1-D bleeding model (default 1000).
-    #[cfg_attr(feature = "clap", arg(long, value_name = "N", default_value_t = TemperatureOptions::default().cells))]
-    pub cells: usize,
+    /// Cells of the 1-D bleeding model (default: 400 for consolidation, 1000 for Kynch).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "N"))]
+    pub cells: Option<usize>,
+    /// The 1-D bleeding model (default consolidation; `kynch` for comparison).
+    #[cfg_attr(feature = "clap", arg(long, value_enum, default_value_t = BleedingModelChoice::default()))]
+    pub bleeding_model: BleedingModelChoice,
     /// Workability threshold on the spread (mm; default 180).
     #[cfg_attr(feature = "clap", arg(long, value_name = "MM", default_value_t = TemperatureOptions::default().threshold))]
     pub threshold: f64,
@@ -47,7 +51,8 @@ impl Default for TemperatureOptions {
             to: 35.0,
             step: 5.0,
             activation_energy: None,
-            cells: 1000,
+            cells: None,
+            bleeding_model: BleedingModelChoice::default(),
             threshold: 180.0,
         }
     }
@@ -67,7 +72,7 @@ impl TemperatureOptions {
                 self.to, self.from
             )));
         }
-        check_cells(self.cells)
+        self.cells.map_or(Ok(()), check_cells)
     }
 
     /// The temperatures from `from` to `to` in steps of `step` (°C).
@@ -122,6 +127,8 @@ pub struct TemperatureStudy {
     pub threshold_mm: f64,
     /// Cells of the 1-D model.
     pub cells: usize,
+    /// The 1-D bleeding model (`consolidation`, `kynch`).
+    pub bleeding_model: &'static str,
     /// The models.
     pub models: TemperatureModels,
     /// What the paper states.
@@ -148,8 +155,11 @@ pub fn case_at_temperature(
         threshold_mm,
         1440.0,
     );
-    let src = AtTemperature::new(&case.source, clock.clone());
-    let b = bleeding_fast(&case.bleed, &src)?;
+    let src = AtTemperature::new(&case.bleeding_source, clock.clone());
+    let b = case
+        .bleed
+        .at_temperature(clock.temperature_c_at(0.0))
+        .bleeding_percent(&src)?;
     Ok((wt, b))
 }
 
@@ -160,7 +170,7 @@ pub fn temperature_study(o: &TemperatureOptions) -> Result<TemperatureStudy, Fas
     let arr = arrhenius_of(o.activation_energy)?;
     let cases = paper_case_names(&o.case)?
         .iter()
-        .map(|n| CaseModel::paper(n, o.cells))
+        .map(|n| CaseModel::paper(n, o.bleeding_model, o.cells))
         .collect::<Result<Vec<_>, _>>()?;
     let ref_clock = EquivalentAge::constant(arr, 20.0)?;
     let refs = cases
@@ -194,7 +204,8 @@ pub fn temperature_study(o: &TemperatureOptions) -> Result<TemperatureStudy, Fas
         activation_energy: arr.activation.describe(),
         reference_temperature_c: arr.reference_c,
         threshold_mm: o.threshold,
-        cells: o.cells,
+        cells: cases.first().map_or(0, |c| c.bleed.cells()),
+        bleeding_model: o.bleeding_model.name(),
         models: TemperatureModels {
             working_time: "first age at which the Roussel-Coussot spread of tau_y(equivalent age) falls below the threshold",
             bleeding: "1-D model on the rheology at equivalent age",
@@ -232,7 +243,7 @@ mod tests {
             from: 20.0,
             to: 30.0,
             step: 10.0,
-            cells: 100,
+            cells: Some(100),
             ..Default::default()
         };
         let s = temperature_study(&o).unwrap();

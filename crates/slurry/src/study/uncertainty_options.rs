@@ -3,10 +3,19 @@
 //! resolution. The defaults live in [`Default`] only; the CLI shows them from there.
 
 use super::fast_error::{invalid, FastStudyError};
+use crate::bleeding_model::{BleedingModel, BleedingModelChoice};
+use crate::consolidation::band::{literature_ensemble, LiteratureMember, LiteratureRanges};
 use crate::temperature::{
     check_temperature_c, ActivationEnergy, Arrhenius, REFERENCE_TEMPERATURE_C,
 };
-use crate::uncertainty::UncertaintySpec;
+use crate::uncertainty::{CaseModel, UncertaintySpec};
+
+/// Cells of the consolidation model in the Monte Carlo studies (against 400 cells and
+/// 60 s steps: Case-1 2.492 vs 2.500 %, Case-2 0.091 vs 0.098 %, constant rheology 5.523
+/// vs 5.527 %; docs/bleeding-1d.md).
+pub const MC_CONSOLIDATION_CELLS: usize = 25;
+/// Largest time step of the consolidation model in the Monte Carlo studies (s).
+pub const MC_CONSOLIDATION_STEP_S: f64 = 300.0;
 
 /// Default 1-D resolution of the Monte Carlo (cells over the 200 mm fill height).
 pub const DEFAULT_MC_CELLS: usize = 250;
@@ -51,10 +60,19 @@ pub struct UncertaintyOptions {
     /// Workability threshold on the spread (mm; default 180).
     #[cfg_attr(feature = "clap", arg(long, value_name = "MM", default_value_t = UncertaintyOptions::default().threshold))]
     pub threshold: f64,
-    /// Cells of the 1-D bleeding model (default 250: 2.479 % vs 2.500 % at 1000 cells
-    /// for Case-1, docs/engineering-answers.md).
+    /// Cells of the Kynch model (default 250: 2.479 % vs 2.500 % at 1000 cells for
+    /// Case-1, docs/engineering-answers.md). The consolidation model runs at 25 cells
+    /// and 300 s steps (docs/bleeding-1d.md).
     #[cfg_attr(feature = "clap", arg(long, value_name = "N", default_value_t = DEFAULT_MC_CELLS))]
     pub cells: usize,
+    /// The 1-D bleeding model (default consolidation; `kynch` for comparison).
+    #[cfg_attr(feature = "clap", arg(long, value_enum, default_value_t = BleedingModelChoice::default()))]
+    pub bleeding_model: BleedingModelChoice,
+    /// Members of the consolidation model's literature ensemble: φg, m, r drawn from
+    /// their ranges (docs/bleeding-1d.md), S_b calibrated on the calibration measurement
+    /// for each; every sample takes one (>= 1; default 64).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "N", default_value_t = UncertaintyOptions::default().literature_members))]
+    pub literature_members: usize,
 }
 
 impl Default for UncertaintyOptions {
@@ -70,6 +88,8 @@ impl Default for UncertaintyOptions {
             activation_energy: None,
             threshold: 180.0,
             cells: DEFAULT_MC_CELLS,
+            bleeding_model: BleedingModelChoice::default(),
+            literature_members: 64,
         }
     }
 }
@@ -85,6 +105,46 @@ pub fn arrhenius_of(activation_energy_kj_mol: Option<f64>) -> Result<Arrhenius, 
 }
 
 impl UncertaintyOptions {
+    /// `model` at the Monte Carlo resolution: Kynch at --cells, consolidation at
+    /// [`MC_CONSOLIDATION_CELLS`] and [`MC_CONSOLIDATION_STEP_S`].
+    pub fn resolution(&self, model: &BleedingModel) -> BleedingModel {
+        match model {
+            BleedingModel::Kynch(p) => BleedingModel::Kynch(crate::bleed1d::Bleed1dParams {
+                cells: self.cells,
+                ..p.clone()
+            }),
+            BleedingModel::Consolidation(p) => {
+                BleedingModel::Consolidation(crate::consolidation::ConsolidationParams {
+                    cells: MC_CONSOLIDATION_CELLS,
+                    max_time_step_s: MC_CONSOLIDATION_STEP_S,
+                    ..p.clone()
+                })
+            }
+        }
+    }
+
+    /// The literature ensemble of a consolidation study, calibrated on `case` (its
+    /// bleeding history) to `target_percent`, seeded with `seed`; empty for Kynch.
+    pub fn literature(
+        &self,
+        case: &CaseModel,
+        target_percent: f64,
+        seed: u64,
+    ) -> Result<Vec<LiteratureMember>, FastStudyError> {
+        let BleedingModel::Consolidation(p) = &case.bleed else {
+            return Ok(Vec::new());
+        };
+        if self.literature_members == 0 {
+            return Err(invalid("--literature-members = 0: need at least 1"));
+        }
+        Ok(literature_ensemble(
+            &LiteratureRanges::default(),
+            (p, &case.bleeding_source, target_percent),
+            self.literature_members,
+            seed,
+        )?)
+    }
+
     /// The Arrhenius law of the options.
     pub fn arrhenius(&self) -> Result<Arrhenius, FastStudyError> {
         arrhenius_of(self.activation_energy)

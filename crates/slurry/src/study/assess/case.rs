@@ -2,7 +2,9 @@
 //! stress of each spread by the analytic Roussel–Coussot inversion, linear in age.
 
 use super::input::{Continuation, RheologyAssumptions, SpreadPoint};
-use crate::bleed1d::Bleed1dParams;
+use crate::bleed1d::{Bleed1dParams, CALIBRATED_SETTLING_DIAMETER_M};
+use crate::bleeding_model::{BleedingModel, BleedingModelChoice};
+use crate::consolidation::ConsolidationParams;
 use crate::mix::Mix;
 use crate::rheology::{PiecewiseLinearSource, RheologyParams};
 use crate::study::fast_error::{invalid, FastStudyError};
@@ -11,43 +13,75 @@ use crate::uncertainty::{analytic_yield_stress_pa, CaseModel};
 /// Step of the linear build-up after the last measurement (s).
 const CONTINUATION_STEP_S: f64 = 600.0;
 
-/// A case model from a mix and its measured spreads (Roussel–Coussot inversion), with
-/// settling diameter `d_m` (m) and `cells` cells in the 1-D bleeding model.
+/// The bleeding model `choice` of `mix`'s composition (Table 3 convention volumes, its
+/// specific gravities) with the model's built-in constant and default resolution.
+pub fn bleeding_model_of(
+    mix: &Mix,
+    choice: BleedingModelChoice,
+) -> Result<BleedingModel, FastStudyError> {
+    let t3 = mix
+        .design()
+        .table3_convention
+        .ok_or_else(|| invalid("the mix has no water, cement or bentonite: nothing to bleed"))?;
+    let sg = mix.specific_gravity;
+    let (w, c, b) = (
+        t3.water_volume_fraction_percent / 100.0,
+        t3.cement_volume_fraction_percent / 100.0,
+        t3.bentonite_volume_fraction_percent / 100.0,
+    );
+    let (rw, rc, rb) = (1000.0 * sg.water, 1000.0 * sg.cement, 1000.0 * sg.bentonite);
+    Ok(match choice {
+        BleedingModelChoice::Kynch => BleedingModel::Kynch(Bleed1dParams {
+            water_volume_fraction: w,
+            cement_volume_fraction: c,
+            bentonite_volume_fraction: b,
+            water_density_kg_m3: rw,
+            cement_density_kg_m3: rc,
+            bentonite_density_kg_m3: rb,
+            settling_diameter_m: CALIBRATED_SETTLING_DIAMETER_M,
+            ..Bleed1dParams::default()
+        }),
+        BleedingModelChoice::Consolidation => BleedingModel::Consolidation(ConsolidationParams {
+            water_volume_fraction: w,
+            cement_volume_fraction: c,
+            bentonite_volume_fraction: b,
+            water_density_kg_m3: rw,
+            cement_density_kg_m3: rc,
+            bentonite_density_kg_m3: rb,
+            ..ConsolidationParams::default()
+        }),
+    })
+}
+
+/// A case model from a mix and its measured spreads (Roussel–Coussot inversion) with
+/// the bleeding model `bleed`. The flow outputs see the rheology continued as
+/// `rheo` says; the bleeding model sees the measured ages only, held after the last
+/// (as for the paper cases).
 pub fn case_from_spreads(
     name: &str,
     mix: &Mix,
     spreads: &[SpreadPoint],
     rheo: &RheologyAssumptions,
-    d_m: f64,
-    cells: usize,
+    bleed: BleedingModel,
 ) -> Result<CaseModel, FastStudyError> {
-    let design = mix.design();
-    let rho = design.density_kg_m3;
-    let t3 = design
-        .table3_convention
-        .ok_or_else(|| invalid("the mix has no water, cement or bentonite: nothing to bleed"))?;
+    let rho = mix.design().density_kg_m3;
     let (ages, params) = inverted_history(rho, spreads, rheo);
     let source = PiecewiseLinearSource::new(ages, params)?;
-    let sg = mix.specific_gravity;
-    let bleed = Bleed1dParams {
-        water_volume_fraction: t3.water_volume_fraction_percent / 100.0,
-        cement_volume_fraction: t3.cement_volume_fraction_percent / 100.0,
-        bentonite_volume_fraction: t3.bentonite_volume_fraction_percent / 100.0,
-        water_density_kg_m3: 1000.0 * sg.water,
-        cement_density_kg_m3: 1000.0 * sg.cement,
-        bentonite_density_kg_m3: 1000.0 * sg.bentonite,
-        settling_diameter_m: d_m,
-        cells,
-        ..Bleed1dParams::default()
+    let held = RheologyAssumptions {
+        after_last_measurement: Continuation::Hold,
+        ..*rheo
     };
+    let (ages, params) = inverted_history(rho, spreads, &held);
+    let bleeding_source = PiecewiseLinearSource::new(ages, params)?;
     Ok(CaseModel::new(
         name,
         rho,
         source,
+        bleeding_source,
         bleed,
         spreads[0].spread_mm,
         match rheo.after_last_measurement {
-            Continuation::Linear => "Roussel-Coussot inversion of each measured spread, linear in age, continued after the last one by linear build-up with the last slope (extrapolated)",
+            Continuation::Linear => "Roussel-Coussot inversion of each measured spread, linear in age, continued after the last one by linear build-up with the last slope (extrapolated; the bleeding model sees it held)",
             Continuation::Hold => "Roussel-Coussot inversion of each measured spread, linear in age, held after the last one",
         },
     )?)

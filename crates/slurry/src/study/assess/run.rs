@@ -1,9 +1,9 @@
 //! The screening of a new mix as named stages: calibrate the settling diameter,
 //! predict at the temperature, sample the uncertainty, judge against the criteria.
 
-use super::case::case_from_spreads;
+use super::case::{bleeding_model_of, case_from_spreads};
 use super::input::{AssessFile, Continuation, Criteria, SpreadPoint};
-use crate::bleed1d::{calibrate, CALIBRATED_SETTLING_DIAMETER_M};
+use crate::bleeding_model::BleedingModel;
 use crate::mix::{paper_case, Mix};
 use crate::paper::paper;
 use crate::rheology::AgeingSource;
@@ -13,8 +13,8 @@ use crate::study::stats_summary::StatsSummary;
 use crate::study::uncertainty_options::UncertaintyOptions;
 use crate::temperature::{check_temperature_c, AtTemperature, EquivalentAge};
 use crate::uncertainty::{
-    analytic_spread_mm, bleeding_diameter_exponent, bleeding_fast, probability, run_monte_carlo,
-    working_time_min, CaseModel, Probability, UncertaintySpec,
+    analytic_spread_mm, bleeding_constant_exponent, probability, run_monte_carlo, working_time_min,
+    CaseModel, Probability, UncertaintySpec,
 };
 use serde::Serialize;
 use std::time::Instant;
@@ -119,10 +119,17 @@ pub struct AssessStudy {
     pub spread_at_placement_mm: f64,
     /// 24 h bleeding (percent, 1-D model).
     pub bleeding_rate_percent: f64,
-    /// Calibrated settling diameter (µm).
-    pub settling_diameter_um: f64,
-    /// Where the settling diameter comes from.
-    pub settling_diameter_provenance: String,
+    /// The 1-D bleeding model (`consolidation`, `kynch`).
+    pub bleeding_model: &'static str,
+    /// Name of its calibrated constant with its unit (`bentonite_specific_surface_m2_kg`,
+    /// `settling_diameter_m`).
+    pub bleeding_constant_name: &'static str,
+    /// Its calibrated value (SI, the unit in its name).
+    pub bleeding_constant: f64,
+    /// The calibrated settling diameter (µm), Kynch model only.
+    pub settling_diameter_um: Option<f64>,
+    /// Where the constant comes from.
+    pub bleeding_constant_provenance: String,
     /// The criteria.
     pub criteria: Criteria,
     /// The spread criterion holds.
@@ -139,12 +146,13 @@ pub struct AssessStudy {
     pub wall_time_s: f64,
 }
 
-/// The calibrated settling diameter and what it was calibrated on.
+/// The calibrated bleeding model and what it was calibrated on.
 struct Calibrated {
-    diameter_m: f64,
+    /// The calibration case (the mix, or Case-1 through the same chain).
+    case: CaseModel,
     target_percent: f64,
     target_std_percent: f64,
-    diameter_exponent: f64,
+    constant_exponent: f64,
     provenance: String,
 }
 
@@ -153,17 +161,18 @@ struct Calibrated {
 /// inversion of its spreads).
 fn calibration_case(
     file: &AssessFile,
-    cells: usize,
+    unc: &UncertaintyOptions,
 ) -> Result<(CaseModel, f64, f64, String), FastStudyError> {
-    let d0 = CALIBRATED_SETTLING_DIAMETER_M;
+    let model_of = |mix: &Mix| -> Result<BleedingModel, FastStudyError> {
+        Ok(unc.resolution(&bleeding_model_of(mix, unc.bleeding_model)?))
+    };
     if let Some(b) = file.bleeding {
         let case = case_from_spreads(
             &file.mix.name,
             &file.mix,
             &file.spread,
             &file.rheology,
-            d0,
-            cells,
+            model_of(&file.mix)?,
         )?;
         let prov = format!(
             "calibrated on this mix's measured bleeding {} ± {} %",
@@ -182,14 +191,8 @@ fn calibration_case(
     let m = p
         .bleeding_measurement("Case-1")
         .ok_or_else(|| invalid("no Case-1 bleeding in the paper data"))?;
-    let case = case_from_spreads(
-        "Case-1",
-        &paper_case("Case-1")?,
-        &c1,
-        &file.rheology,
-        d0,
-        cells,
-    )?;
+    let case1 = paper_case("Case-1")?;
+    let case = case_from_spreads("Case-1", &case1, &c1, &file.rheology, model_of(&case1)?)?;
     let prov = format!(
         "no bleeding measured: calibrated on Case-1's measured {} ± {} % through the same chain \
          (Roussel-Coussot inversion of its spreads 245/215 mm, same eta and gamma_c)",
@@ -198,17 +201,21 @@ fn calibration_case(
     Ok((case, m.bleeding_rate_percent, m.std_percent, prov))
 }
 
-/// Stage 1: calibrate the settling diameter of the 1-D model.
-fn calibrate_diameter(file: &AssessFile, cells: usize) -> Result<Calibrated, FastStudyError> {
-    let (mut case, target, target_std, provenance) = calibration_case(file, cells)?;
-    let cal = calibrate(&case.bleed, &case.source, target)
-        .map_err(|e| invalid(format!("calibrating the settling diameter: {e}")))?;
-    case.bleed.settling_diameter_m = cal.settling_diameter_m;
+/// Stage 1: calibrate the constant of the 1-D bleeding model.
+fn calibrate_constant(
+    file: &AssessFile,
+    unc: &UncertaintyOptions,
+) -> Result<Calibrated, FastStudyError> {
+    let (mut case, target, target_std, provenance) = calibration_case(file, unc)?;
+    case.bleed = case
+        .bleed
+        .calibrate(&case.bleeding_source, target)
+        .map_err(|e| invalid(format!("calibrating {}: {e}", case.bleed.constant_name())))?;
     Ok(Calibrated {
-        diameter_m: cal.settling_diameter_m,
+        constant_exponent: bleeding_constant_exponent(&case)?,
+        case,
         target_percent: target,
         target_std_percent: target_std,
-        diameter_exponent: bleeding_diameter_exponent(&case)?,
         provenance,
     })
 }
@@ -239,7 +246,9 @@ fn predict(
         spec.horizon_min,
     );
     let src = AtTemperature::new(&case.source, clock.clone());
-    let bleeding = bleeding_fast(&case.bleed, &src)?;
+    let bleeding = case
+        .bleed
+        .bleeding_percent(&AtTemperature::new(&case.bleeding_source, clock.clone()))?;
     let ty_place = src
         .params_at(file.criteria.placement_age_min * 60.0)
         .yield_stress_pa;
@@ -311,19 +320,27 @@ pub fn assess(
     let mut spec = o.unc.spec(o.temperature)?;
     spec.placement_age_min = file.criteria.placement_age_min;
     spec.threshold_mm = o.unc.threshold;
-    let cells = o.unc.cells;
-    stage(progress, 0.0, "calibrating the settling diameter");
-    let cal = calibrate_diameter(file, cells)?;
+    stage(progress, 0.0, "calibrating the bleeding model");
+    let cal = calibrate_constant(file, &o.unc)?;
     spec.calibration_bleeding_percent = cal.target_percent;
     spec.calibration_bleeding_std_percent = cal.target_std_percent;
-    spec.diameter_exponent = cal.diameter_exponent;
+    spec.constant_exponent = cal.constant_exponent;
+    if o.samples > 0 {
+        stage(progress, 0.05, "calibrating the literature ensemble");
+        spec.literature = o.unc.literature(&cal.case, cal.target_percent, o.seed)?;
+    }
+    let constant = cal.case.bleed.constant();
+    let bleed = o
+        .unc
+        .resolution(&bleeding_model_of(&file.mix, o.unc.bleeding_model)?)
+        .with_constant(constant);
+    let cells = bleed.cells();
     let case = case_from_spreads(
         &file.mix.name,
         &file.mix,
         &file.spread,
         &file.rheology,
-        cal.diameter_m,
-        cells,
+        bleed,
     )?;
     stage(progress, 0.1, "predictions");
     let pred = predict(&case, file, &spec, o.temperature)?;
@@ -349,8 +366,11 @@ pub fn assess(
         working_time_at_least_min: beyond.then_some(pred.working_time_lower_min),
         spread_at_placement_mm: pred.spread_at_placement_mm,
         bleeding_rate_percent: pred.bleeding_percent,
-        settling_diameter_um: cal.diameter_m * 1e6,
-        settling_diameter_provenance: cal.provenance,
+        bleeding_model: o.unc.bleeding_model.name(),
+        bleeding_constant_name: case.bleed.constant_name(),
+        bleeding_constant: constant,
+        settling_diameter_um: matches!(case.bleed, BleedingModel::Kynch(_)).then_some(constant * 1e6),
+        bleeding_constant_provenance: cal.provenance,
         criteria: crit,
         spread_ok,
         bleeding_ok,
@@ -396,6 +416,10 @@ mod tests {
     fn the_example_mix_passes_with_the_recorded_predictions() {
         let o = AssessOptions {
             samples: 0,
+            unc: UncertaintyOptions {
+                bleeding_model: crate::bleeding_model::BleedingModelChoice::Kynch,
+                ..Default::default()
+            },
             ..Default::default()
         };
         let s = assess(&example(), &o, &no_progress).unwrap();
@@ -407,8 +431,8 @@ mod tests {
             s.bleeding_rate_percent
         );
         assert!(
-            close(s.settling_diameter_um, 826.7931401163161, 1e-9),
-            "{}",
+            close(s.settling_diameter_um.unwrap(), 826.7931401163161, 1e-9),
+            "{:?}",
             s.settling_diameter_um
         );
         assert!(close(
@@ -428,9 +452,33 @@ mod tests {
     }
 
     #[test]
+    fn the_example_on_consolidation_has_the_recorded_predictions() {
+        let o = AssessOptions {
+            samples: 0,
+            ..Default::default()
+        };
+        let s = assess(&example(), &o, &no_progress).unwrap();
+        // Recorded (25 cells, 300 s steps, 20 °C): S_b calibrated on Case-1's 2.5 %
+        // through the Roussel–Coussot chain, the example (Case-2 proportions) predicted.
+        assert_eq!(s.bleeding_model, "consolidation");
+        assert!(s.settling_diameter_um.is_none());
+        assert!(
+            close(s.bleeding_constant, 61346.30240265758, 1e-9),
+            "{}",
+            s.bleeding_constant
+        );
+        assert!(
+            close(s.bleeding_rate_percent, 0.07122120102570628, 1e-9),
+            "{}",
+            s.bleeding_rate_percent
+        );
+        assert!(s.pass);
+    }
+
+    #[test]
     fn a_stricter_bleeding_limit_fails_the_mix() {
         let mut f = example();
-        f.criteria.max_bleeding_percent = 0.4;
+        f.criteria.max_bleeding_percent = 0.05;
         let o = AssessOptions {
             samples: 0,
             ..Default::default()

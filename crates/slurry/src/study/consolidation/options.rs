@@ -2,7 +2,8 @@
 
 use crate::bleed1d::ViscosityHistory;
 use crate::consolidation::{
-    calibrate, ConsolidationParams, SurfaceCalibration, CALIBRATED_BENTONITE_SURFACE_M2_KG,
+    calibrate, water_viscosity_pa_s, ConsolidationParams, SurfaceCalibration,
+    CALIBRATED_BENTONITE_SURFACE_M2_KG,
 };
 use crate::paper::paper;
 use crate::study::bleed1d::source_at;
@@ -149,6 +150,10 @@ impl ConsolidationSetup {
         }
         if let Some(h) = o.column_height_m {
             params.fill_height_m = h;
+        }
+        let mu_from_config = table.is_some_and(|t| t.contains_key("water_viscosity_pa_s"));
+        if let (Some(t), false) = (o.temperature, mu_from_config) {
+            params.water_viscosity_pa_s = water_viscosity_pa_s(t);
         }
         params.validate()?;
         Ok(Self {

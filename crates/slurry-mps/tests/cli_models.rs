@@ -981,7 +981,25 @@ fn sensitivity_and_temperature_on_consolidation_values() {
             (Some(case), t)
         );
         assert_at(r, &["bleeding_rate_percent"], b, REPRODUCIBLE);
-    }
+    } // bleed-1d at 30 °C is the same run (same history, same water viscosity).
+    let d = tmp("b1dc30");
+    // slurry-mps bleed-1d --temperature 30 --band-samples 0 --quiet --out DIR
+    let v = run_summary(
+        &["bleed-1d", "--temperature", "30", "--band-samples", "0"],
+        &d,
+    );
+    assert_at(
+        &v,
+        &["bleeding_rate_percent"],
+        2.938211835293847,
+        REPRODUCIBLE,
+    );
+    assert_at(
+        &v,
+        &["parameters", "water_viscosity_pa_s"],
+        7.974323687162027e-4,
+        REPRODUCIBLE,
+    );
 }
 
 #[test]

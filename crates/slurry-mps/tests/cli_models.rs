@@ -656,24 +656,25 @@ fn temperature_table_values() {
     assert!(d.join("bleeding_vs_temperature.svg").exists());
 }
 
+/// `assess examples/mix-assess.toml --samples 200 ARGS` at 20 and 30 °C: the two
+/// summaries and the 20 °C output directory.
+fn assess_example_at_20_and_30(
+    tag: &str,
+    args: &[&str],
+) -> (serde_json::Value, serde_json::Value, std::path::PathBuf) {
+    let (d20, d30) = (tmp(&format!("{tag}20")), tmp(&format!("{tag}30")));
+    let f = example("mix-assess.toml");
+    let base = [&["assess", f.as_str(), "--samples", "200"][..], args].concat();
+    let v20 = run_summary(&base, &d20);
+    let v30 = run_summary(&[&base[..], &["--temperature", "30"]].concat(), &d30);
+    (v20, v30, d20)
+}
+
 #[test]
 fn assess_example_at_20_and_30_degrees() {
-    let (d20, d30) = (tmp("as20"), tmp("as30"));
-    let f = example("mix-assess.toml");
-    let base = [
-        "assess",
-        f.as_str(),
-        "--samples",
-        "200",
-        "--cells",
-        "100",
-        "--bleeding-model",
-        "kynch",
-    ];
-    // slurry-mps assess examples/mix-assess.toml --samples 200 --cells 100 --bleeding-model kynch --quiet --out DIR
-    let v20 = run_summary(&base, &d20);
-    // ... --temperature 30
-    let v30 = run_summary(&[&base[..], &["--temperature", "30"]].concat(), &d30);
+    // slurry-mps assess examples/mix-assess.toml --samples 200 --cells 100 --bleeding-model kynch [--temperature 30] --quiet --out DIR
+    let (v20, v30, d20) =
+        assess_example_at_20_and_30("as", &["--cells", "100", "--bleeding-model", "kynch"]);
     // 240/180/160 mm at 0/50/60 min: the spread reaches 180 mm at 50 min at 20 °C (to the
     // bisection's tolerance), and 1.574 times sooner at 30 °C.
     assert_at(&v20, &["working_time_min"], 50.00000037252903, REPRODUCIBLE);
@@ -1004,20 +1005,8 @@ fn sensitivity_and_temperature_on_consolidation_values() {
 
 #[test]
 fn assess_example_on_consolidation_at_20_and_30_degrees() {
-    let (d20, d30) = (tmp("asc20"), tmp("asc30"));
-    let f = example("mix-assess.toml");
-    let base = [
-        "assess",
-        f.as_str(),
-        "--samples",
-        "200",
-        "--literature-members",
-        "16",
-    ];
-    // slurry-mps assess examples/mix-assess.toml --samples 200 --literature-members 16 --quiet --out DIR
-    let v20 = run_summary(&base, &d20);
-    // ... --temperature 30
-    let v30 = run_summary(&[&base[..], &["--temperature", "30"]].concat(), &d30);
+    // slurry-mps assess examples/mix-assess.toml --samples 200 --literature-members 16 [--temperature 30] --quiet --out DIR
+    let (v20, v30, _) = assess_example_at_20_and_30("asc", &["--literature-members", "16"]);
     assert_eq!(v20["bleeding_model"], "consolidation");
     assert_eq!(v20["settling_diameter_um"], serde_json::Value::Null);
     assert_at(

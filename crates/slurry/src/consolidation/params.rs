@@ -130,8 +130,13 @@ impl ConsolidationParams {
     /// Defaults with the composition of a paper case (the same as the Kynch model's:
     /// Table 3 convention, Section 3.1 densities).
     pub fn for_case(case: &str) -> Result<Self, Bleed1dError> {
-        let k = Bleed1dParams::for_case(case)?;
-        Ok(Self {
+        Ok(Self::with_composition_of(&Bleed1dParams::for_case(case)?))
+    }
+
+    /// Defaults with the composition (fill height, duration, volume fractions,
+    /// densities) of the Kynch parameters `k`.
+    pub fn with_composition_of(k: &Bleed1dParams) -> Self {
+        Self {
             fill_height_m: k.fill_height_m,
             duration_s: k.duration_s,
             age_at_start_s: 0.0,
@@ -155,7 +160,7 @@ impl ConsolidationParams {
             cells: 400,
             max_time_step_s: 60.0,
             output_interval_s: 600.0,
-        })
+        }
     }
 
     /// Total initial solid fraction φ0 (–).

@@ -24,32 +24,21 @@ pub fn bleeding_model_of(
         .table3_convention
         .ok_or_else(|| invalid("the mix has no water, cement or bentonite: nothing to bleed"))?;
     let sg = mix.specific_gravity;
-    let (w, c, b) = (
-        t3.water_volume_fraction_percent / 100.0,
-        t3.cement_volume_fraction_percent / 100.0,
-        t3.bentonite_volume_fraction_percent / 100.0,
-    );
-    let (rw, rc, rb) = (1000.0 * sg.water, 1000.0 * sg.cement, 1000.0 * sg.bentonite);
+    let kynch = Bleed1dParams {
+        water_volume_fraction: t3.water_volume_fraction_percent / 100.0,
+        cement_volume_fraction: t3.cement_volume_fraction_percent / 100.0,
+        bentonite_volume_fraction: t3.bentonite_volume_fraction_percent / 100.0,
+        water_density_kg_m3: 1000.0 * sg.water,
+        cement_density_kg_m3: 1000.0 * sg.cement,
+        bentonite_density_kg_m3: 1000.0 * sg.bentonite,
+        settling_diameter_m: CALIBRATED_SETTLING_DIAMETER_M,
+        ..Bleed1dParams::default()
+    };
     Ok(match choice {
-        BleedingModelChoice::Kynch => BleedingModel::Kynch(Bleed1dParams {
-            water_volume_fraction: w,
-            cement_volume_fraction: c,
-            bentonite_volume_fraction: b,
-            water_density_kg_m3: rw,
-            cement_density_kg_m3: rc,
-            bentonite_density_kg_m3: rb,
-            settling_diameter_m: CALIBRATED_SETTLING_DIAMETER_M,
-            ..Bleed1dParams::default()
-        }),
-        BleedingModelChoice::Consolidation => BleedingModel::Consolidation(ConsolidationParams {
-            water_volume_fraction: w,
-            cement_volume_fraction: c,
-            bentonite_volume_fraction: b,
-            water_density_kg_m3: rw,
-            cement_density_kg_m3: rc,
-            bentonite_density_kg_m3: rb,
-            ..ConsolidationParams::default()
-        }),
+        BleedingModelChoice::Consolidation => {
+            BleedingModel::Consolidation(ConsolidationParams::with_composition_of(&kynch))
+        }
+        BleedingModelChoice::Kynch => BleedingModel::Kynch(kynch),
     })
 }
 

@@ -253,8 +253,10 @@ fn bleed_coarse_run_writes_the_contract() {
         (v["particles"].as_u64(), v["steps"].as_u64()),
         (Some(952), Some(192))
     );
-    // At this time scale the mix arrests (45 min) before a bleeding layer forms.
+    // At this time scale the mix arrests (45 min) before a bleeding layer forms: a
+    // zero below the reading's resolution of one 5 mm row in 200 mm.
     assert_eq!(num(&v, &["bleeding_rate_percent"]), 0.0);
+    assert_at(&v, &["bleeding_resolution_percent"], 2.5, 1e-12);
     for h in ["1", "3", "6", "12", "24"] {
         assert_eq!(num(&v, &["bleeding_percent_at_h", h]), 0.0, "{h}");
     }

@@ -192,12 +192,13 @@ pub fn run(a: BleedArgs) -> Result<()> {
     let v = dispatch(&a, &cfg, &solver, a.sim.out_dir())?;
     let s = &v.summary;
     println!(
-        "bleeding test MPS {}D {} {}: Br = {:.2} % (deficit estimate {:.2} %), 1/3/6/12 h: {} %, \
-         cement bottom vs top {:+.1} %; {} particles, {} steps, {:.1} s wall",
+        "bleeding test MPS {}D {} {}: Br = {:.2} % (one row = {:.2} %; deficit estimate {:.2} %), \
+         1/3/6/12 h: {} %, cement bottom vs top {:+.1} %; {} particles, {} steps, {:.1} s wall",
         a.dim,
         cfg.case,
         cfg.history.name(),
         s.bleeding_rate_percent,
+        s.bleeding_resolution_percent,
         s.bleeding_rate_deficit_percent,
         readings_text(&s.bleeding_percent_at_h),
         s.cement_bottom_vs_top_percent,

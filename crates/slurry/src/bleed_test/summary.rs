@@ -73,6 +73,10 @@ pub struct BleedSummary {
     pub cement_bottom_vs_top_percent: f64,
     /// Bins of the bleeding layer.
     pub bleeding_layer_bins: usize,
+    /// The reading's resolution: one particle row of the fill height, 100 l0/H0
+    /// (percent; 0.5 % at the default 1 mm). The layer is read row by row, so a
+    /// bleeding below this is not resolved.
+    pub bleeding_resolution_percent: f64,
     /// Mean water fraction of the column.
     pub water_fraction_mean: f64,
     /// Its standard deviation.
@@ -160,6 +164,7 @@ impl BleedSummary {
             bleeding_rate_deficit_percent: r.deficit_percent,
             cement_bottom_vs_top_percent: r.cement_bottom_vs_top_percent,
             bleeding_layer_bins: r.layer_bins,
+            bleeding_resolution_percent: 100.0 * o.setup.spacing_m / cfg.fill_height_m,
             water_fraction_mean: r.mean_water_fraction,
             water_fraction_std: r.std_water_fraction,
             measured,

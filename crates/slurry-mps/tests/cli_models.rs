@@ -461,22 +461,42 @@ fn bleed_1d_calibrate_reproduces_the_constant() {
     assert_at(&v, &["bleeding_rate_percent"], 2.5, 1e-4);
 }
 
-#[test]
-fn montecarlo_keys_values_and_identical_on_1_and_2_threads() {
-    let (d1, d2) = (tmp("mc1"), tmp("mc2"));
-    let base = [
-        "montecarlo",
-        "--samples",
-        "300",
-        "--seed",
-        "5",
-        "--cells",
-        "60",
-        "--bleeding-model",
-        "kynch",
-    ];
+/// `montecarlo ARGS` on 1 and 2 threads into DIR1/DIR2 of `tag`: checks that the cases,
+/// the spec and samples.csv are identical, returns the 1-thread summary, its samples.csv
+/// and its directory.
+fn montecarlo_on_1_and_2_threads(
+    tag: &str,
+    args: &[&str],
+) -> (serde_json::Value, String, std::path::PathBuf) {
+    let (d1, d2) = (tmp(&format!("{tag}1")), tmp(&format!("{tag}2")));
+    let base = [&["montecarlo"][..], args].concat();
     let v1 = run_summary(&[&base[..], &["--threads", "1"]].concat(), &d1);
     let v2 = run_summary(&[&base[..], &["--threads", "2"]].concat(), &d2);
+    assert_eq!(v1["p_case2_better_bleeding"], v2["p_case2_better_bleeding"]);
+    assert_eq!(v1["cases"], v2["cases"]);
+    assert_eq!(v1["spec"], v2["spec"]);
+    assert_eq!((&v1["threads"], &v2["threads"]), (&1.into(), &2.into()));
+    let c1 = std::fs::read_to_string(d1.join("samples.csv")).unwrap();
+    assert_eq!(c1, std::fs::read_to_string(d2.join("samples.csv")).unwrap());
+    (v1, c1, d1)
+}
+
+#[test]
+fn montecarlo_keys_values_and_identical_on_1_and_2_threads() {
+    // slurry-mps montecarlo --samples 300 --seed 5 --cells 60 --bleeding-model kynch --threads 1|2 --quiet --out DIR
+    let (v1, c1, d1) = montecarlo_on_1_and_2_threads(
+        "mc",
+        &[
+            "--samples",
+            "300",
+            "--seed",
+            "5",
+            "--cells",
+            "60",
+            "--bleeding-model",
+            "kynch",
+        ],
+    );
     for k in [
         "p_case2_better_bleeding_stderr",
         "p_case2_better_working_time_stderr",
@@ -485,7 +505,6 @@ fn montecarlo_keys_values_and_identical_on_1_and_2_threads() {
         assert!(v1.get(k).is_some(), "missing {k}");
     }
     assert_eq!(v1["samples"], 300);
-    // slurry-mps montecarlo --samples 300 --seed 5 --cells 60 --bleeding-model kynch --threads 1 --quiet --out DIR
     let p = num(&v1, &["p_case2_better_bleeding"]);
     assert_eq!(p, 290.0 / 300.0);
     assert_eq!(num(&v1, &["p_case2_better_working_time"]), 0.0);
@@ -502,13 +521,6 @@ fn montecarlo_keys_values_and_identical_on_1_and_2_threads() {
         0.5169578052707722,
         REPRODUCIBLE,
     );
-    // Bit-identical on two threads.
-    assert_eq!(v1["p_case2_better_bleeding"], v2["p_case2_better_bleeding"]);
-    assert_eq!(v1["cases"], v2["cases"]);
-    assert_eq!((&v1["threads"], &v2["threads"]), (&1.into(), &2.into()));
-    let c1 = std::fs::read_to_string(d1.join("samples.csv")).unwrap();
-    let c2 = std::fs::read_to_string(d2.join("samples.csv")).unwrap();
-    assert_eq!(c1, c2);
     assert_eq!(c1.lines().count(), 301);
     for f in ["hist_bleeding_case-1.png", "hist_bleeding_case-2.svg"] {
         assert!(d1.join(f).exists(), "{f}");
@@ -888,19 +900,18 @@ fn invert_on_the_emulator_is_a_posterior_with_yield_stress_rising_with_age() {
 
 #[test]
 fn montecarlo_consolidation_values_and_identical_on_1_and_2_threads() {
-    let (d1, d2) = (tmp("mcc1"), tmp("mcc2"));
-    let base = [
-        "montecarlo",
-        "--samples",
-        "200",
-        "--seed",
-        "5",
-        "--literature-members",
-        "16",
-    ];
-    // slurry-mps montecarlo --samples 200 --seed 5 --literature-members 16 --threads 1 --quiet --out DIR
-    let v1 = run_summary(&[&base[..], &["--threads", "1"]].concat(), &d1);
-    let v2 = run_summary(&[&base[..], &["--threads", "2"]].concat(), &d2);
+    // slurry-mps montecarlo --samples 200 --seed 5 --literature-members 16 --threads 1|2 --quiet --out DIR
+    let (v1, c1, _) = montecarlo_on_1_and_2_threads(
+        "mcc",
+        &[
+            "--samples",
+            "200",
+            "--seed",
+            "5",
+            "--literature-members",
+            "16",
+        ],
+    );
     assert_eq!(v1["cells"], 25);
     assert_eq!(v1["spec"]["literature"].as_array().unwrap().len(), 16);
     assert_eq!(num(&v1, &["p_case2_better_bleeding"]), 1.0);
@@ -914,10 +925,6 @@ fn montecarlo_consolidation_values_and_identical_on_1_and_2_threads() {
         0.11914614370081011,
         REPRODUCIBLE,
     );
-    assert_eq!(v1["cases"], v2["cases"]);
-    assert_eq!(v1["spec"], v2["spec"]);
-    let c1 = std::fs::read_to_string(d1.join("samples.csv")).unwrap();
-    assert_eq!(c1, std::fs::read_to_string(d2.join("samples.csv")).unwrap());
     let header = c1.lines().next().unwrap();
     assert!(
         header.contains("case1_bentonite_surface_m2_kg") && header.contains("literature_member")

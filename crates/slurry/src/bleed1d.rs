@@ -284,12 +284,48 @@ impl Default for Bleed1dParams {
 }
 
 /// A [`Bleed1dError::Invalid`] of `field`.
-fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> Bleed1dError {
+pub(crate) fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> Bleed1dError {
     Bleed1dError::Invalid {
         field,
         value,
         allowed: allowed.into(),
     }
+}
+
+/// `v` is finite and > 0, else an error naming `field`.
+pub(crate) fn positive(field: &'static str, v: f64) -> Result<(), Bleed1dError> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err(bad(field, v, "must be > 0"))
+    }
+}
+
+/// The water, cement and bentonite volume fractions lie in [0, 1] and sum to 1 within
+/// ±0.005; returns the solid fraction φ0 = cement + bentonite.
+pub(crate) fn check_fractions(
+    water: f64,
+    cement: f64,
+    bentonite: f64,
+) -> Result<f64, Bleed1dError> {
+    for (f, v) in [
+        ("water_volume_fraction", water),
+        ("cement_volume_fraction", cement),
+        ("bentonite_volume_fraction", bentonite),
+    ] {
+        if !((0.0..=1.0).contains(&v)) {
+            return Err(bad(f, v, "must be in [0, 1]"));
+        }
+    }
+    let sum = water + cement + bentonite;
+    if (sum - 1.0).abs() > 0.005 {
+        return Err(bad(
+            "sum of the volume fractions (water + cement + bentonite)",
+            sum,
+            "must be 1 within +-0.005",
+        ));
+    }
+    Ok(cement + bentonite)
 }
 
 impl Bleed1dParams {
@@ -348,13 +384,7 @@ impl Bleed1dParams {
     /// Lengths, densities and times are positive; the fill fits in the bag; the
     /// settling diameter is smaller than the column radius.
     fn check_geometry_and_times(&self) -> Result<(), Bleed1dError> {
-        let pos = |field: &'static str, v: f64| {
-            if v > 0.0 && v.is_finite() {
-                Ok(())
-            } else {
-                Err(bad(field, v, "must be > 0"))
-            }
-        };
+        let pos = positive;
         pos("fill_height_m (m)", self.fill_height_m)?;
         pos("bag_height_m (m)", self.bag_height_m)?;
         pos("column_diameter_m (m)", self.column_diameter_m)?;
@@ -396,26 +426,11 @@ impl Bleed1dParams {
     /// The volume fractions lie in [0, 1] and sum to 1, something settles and every
     /// present solid is denser than water; returns the initial solid fraction.
     fn check_composition(&self) -> Result<f64, Bleed1dError> {
-        for (f, v) in [
-            ("water_volume_fraction", self.water_volume_fraction),
-            ("cement_volume_fraction", self.cement_volume_fraction),
-            ("bentonite_volume_fraction", self.bentonite_volume_fraction),
-        ] {
-            if !((0.0..=1.0).contains(&v)) {
-                return Err(bad(f, v, "must be in [0, 1]"));
-            }
-        }
-        let sum = self.water_volume_fraction
-            + self.cement_volume_fraction
-            + self.bentonite_volume_fraction;
-        if (sum - 1.0).abs() > 0.005 {
-            return Err(bad(
-                "sum of the volume fractions (water + cement + bentonite)",
-                sum,
-                "must be 1 within +-0.005",
-            ));
-        }
-        let phi0 = self.initial_solid_fraction();
+        let phi0 = check_fractions(
+            self.water_volume_fraction,
+            self.cement_volume_fraction,
+            self.bentonite_volume_fraction,
+        )?;
         if phi0 <= 0.0 {
             return Err(bad(
                 "cement + bentonite volume fraction",

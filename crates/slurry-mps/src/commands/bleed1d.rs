@@ -11,7 +11,7 @@ use slurry::mix::paper_case;
 use slurry::study::{
     bleed1d_compare, bleed1d_run, consolidation_compare, consolidation_run_with_band,
     Bleed1dComparison, Bleed1dOptions, Bleed1dRunSummary, Bleed1dSetup, ConsolidationComparison,
-    ConsolidationOptions, ConsolidationRunSummary,
+    ConsolidationOptions, ConsolidationRunSummary, MeasuredBleeding,
 };
 use slurry_plot::plot::{Figure, LegendPos, LineChart, Series, SeriesStyle};
 use std::collections::BTreeMap;
@@ -182,8 +182,32 @@ fn print_run(v: &Bleed1dRunSummary, readings: &[(f64, f64)]) {
 
 /// The table line of one comparison run.
 fn compare_line(v: &Bleed1dRunSummary) -> String {
-    let m = &v.measured;
-    let at = |h: &str| v.bleeding_percent_at_h.get(h).copied();
+    table_line(&LineFields {
+        case: &v.case,
+        viscosity: v.viscosity,
+        bleeding_rate_percent: v.bleeding_rate_percent,
+        measured: &v.measured,
+        paper_table7_percent: v.paper_table7_percent,
+        at_h: &v.bleeding_percent_at_h,
+        cement_bottom_vs_top_percent: v.cement_bottom_vs_top_percent,
+    })
+}
+
+/// What a comparison line shows, from either model's summary.
+struct LineFields<'a> {
+    case: &'a str,
+    viscosity: &'a str,
+    bleeding_rate_percent: f64,
+    measured: &'a MeasuredBleeding,
+    paper_table7_percent: Option<f64>,
+    at_h: &'a BTreeMap<String, f64>,
+    cement_bottom_vs_top_percent: f64,
+}
+
+/// One line of the comparison table (both models).
+fn table_line(v: &LineFields) -> String {
+    let m = v.measured;
+    let at = |h: &str| v.at_h.get(h).copied();
     let measured = match (m.bleeding_rate_percent, m.std_percent) {
         (Some(b), Some(s)) => format!("{b:.1}±{s:.1}"),
         _ => "-".into(),
@@ -432,25 +456,17 @@ fn print_consolidation_comparison(c: &ConsolidationComparison) {
         "1 h", "3 h", "6 h", "12 h"
     );
     for v in &c.runs {
-        let m = &v.measured;
-        let at = |h: &str| v.bleeding_percent_at_h.get(h).copied();
-        let measured = match (m.bleeding_rate_percent, m.std_percent) {
-            (Some(b), Some(s)) => format!("{b:.1}±{s:.1}"),
-            _ => "-".into(),
-        };
         println!(
-            "{:<7} {:<15} {:>7.2} {:>9} {:>7} | {:>6} {:>6} {:>6} {:>6} | {:>+7.1} {:>6}",
-            v.case,
-            v.viscosity,
-            v.bleeding_rate_percent,
-            measured,
-            fmt_opt(v.paper_table7_percent),
-            fmt_opt(at("1")),
-            fmt_opt(at("3")),
-            fmt_opt(at("6")),
-            fmt_opt(at("12")),
-            v.cement_bottom_vs_top_percent,
-            fmt_opt(m.cement_bottom_vs_top_percent),
+            "{}",
+            table_line(&LineFields {
+                case: &v.case,
+                viscosity: v.viscosity,
+                bleeding_rate_percent: v.bleeding_rate_percent,
+                measured: &v.measured,
+                paper_table7_percent: v.paper_table7_percent,
+                at_h: &v.bleeding_percent_at_h,
+                cement_bottom_vs_top_percent: v.cement_bottom_vs_top_percent,
+            })
         );
     }
     if let Some(b) = &c.band {

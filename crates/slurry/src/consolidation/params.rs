@@ -2,7 +2,7 @@
 //! column height), their defaults with their sources, and their validation.
 
 use super::laws::{Permeability, YieldShape};
-use crate::bleed1d::{Bleed1dError, Bleed1dParams};
+use crate::bleed1d::{bad, check_fractions, positive, Bleed1dError, Bleed1dParams};
 use crate::settling::GRAVITY_M_S2;
 use serde::{Deserialize, Serialize};
 
@@ -114,15 +114,6 @@ impl Default for ConsolidationParams {
     /// Case-1 in the paper's bag test.
     fn default() -> Self {
         Self::for_case("Case-1").expect("Case-1 is a built-in paper case")
-    }
-}
-
-/// A [`Bleed1dError::Invalid`] of `field`.
-fn bad(field: &'static str, value: f64, allowed: impl Into<String>) -> Bleed1dError {
-    Bleed1dError::Invalid {
-        field,
-        value,
-        allowed: allowed.into(),
     }
 }
 
@@ -238,13 +229,7 @@ impl ConsolidationParams {
 
     /// Lengths, times, densities, viscosity and the laws' constants are positive.
     fn check_positive(&self) -> Result<(), Bleed1dError> {
-        let pos = |field: &'static str, v: f64| {
-            if v > 0.0 && v.is_finite() {
-                Ok(())
-            } else {
-                Err(bad(field, v, "must be > 0"))
-            }
-        };
+        let pos = positive;
         pos("fill_height_m (m; the column height)", self.fill_height_m)?;
         pos("duration_s (s)", self.duration_s)?;
         pos("water_density_kg_m3 (kg/m3)", self.water_density_kg_m3)?;
@@ -297,24 +282,11 @@ impl ConsolidationParams {
     /// The fractions lie in [0, 1] and sum to 1, the solids are denser than water;
     /// returns φ0.
     fn check_composition(&self) -> Result<f64, Bleed1dError> {
-        for (f, v) in [
-            ("water_volume_fraction", self.water_volume_fraction),
-            ("cement_volume_fraction", self.cement_volume_fraction),
-            ("bentonite_volume_fraction", self.bentonite_volume_fraction),
-        ] {
-            if !((0.0..=1.0).contains(&v)) {
-                return Err(bad(f, v, "must be in [0, 1]"));
-            }
-        }
-        let sum = self.water_volume_fraction + self.initial_solid_fraction();
-        if (sum - 1.0).abs() > 0.005 {
-            return Err(bad(
-                "sum of the volume fractions (water + cement + bentonite)",
-                sum,
-                "must be 1 within +-0.005",
-            ));
-        }
-        let phi0 = self.initial_solid_fraction();
+        let phi0 = check_fractions(
+            self.water_volume_fraction,
+            self.cement_volume_fraction,
+            self.bentonite_volume_fraction,
+        )?;
         if !(phi0 > 0.0 && phi0 < 0.64) {
             return Err(bad(
                 "cement + bentonite volume fraction",

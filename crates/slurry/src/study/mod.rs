@@ -25,6 +25,7 @@
 
 mod assess;
 mod bleed1d;
+mod case_table;
 mod consolidation;
 mod fast_error;
 mod flow_summary;

@@ -5,6 +5,7 @@ use crate::bleed1d::{
     calibrate, paper_source, Bleed1dParams, ViscosityHistory, CALIBRATED_SETTLING_DIAMETER_M,
 };
 use crate::paper::paper;
+use crate::study::case_table::with_case_table;
 use crate::study::fast_error::{invalid, FastStudyError};
 use serde::Serialize;
 
@@ -98,19 +99,7 @@ fn params_for(
     o: &Bleed1dOptions,
     table: Option<&toml::Table>,
 ) -> Result<Bleed1dParams, FastStudyError> {
-    let base = Bleed1dParams::for_case(case)?;
-    let mut p = match table {
-        None => base,
-        Some(t) => {
-            let mut v = toml::Table::try_from(&base).map_err(|e| invalid(e.to_string()))?;
-            for (k, x) in t {
-                v.insert(k.clone(), x.clone());
-            }
-            toml::Value::Table(v)
-                .try_into::<Bleed1dParams>()
-                .map_err(|e| invalid(format!("in the [case] table of the config: {e}")))?
-        }
-    };
+    let mut p = with_case_table(Bleed1dParams::for_case(case)?, table)?;
     if let Some(n) = o.cells {
         p.cells = n;
     }

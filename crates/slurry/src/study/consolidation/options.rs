@@ -7,6 +7,7 @@ use crate::consolidation::{
 };
 use crate::paper::paper;
 use crate::study::bleed1d::source_at;
+use crate::study::case_table::with_case_table;
 use crate::study::fast_error::{invalid, FastStudyError};
 
 /// Options of a consolidation study (the `bleed-1d` default model).
@@ -54,19 +55,7 @@ fn params_for(
     o: &ConsolidationOptions,
     table: Option<&toml::Table>,
 ) -> Result<ConsolidationParams, FastStudyError> {
-    let base = ConsolidationParams::for_case(case)?;
-    let mut p = match table {
-        None => base,
-        Some(t) => {
-            let mut v = toml::Table::try_from(&base).map_err(|e| invalid(e.to_string()))?;
-            for (k, x) in t {
-                v.insert(k.clone(), x.clone());
-            }
-            toml::Value::Table(v)
-                .try_into::<ConsolidationParams>()
-                .map_err(|e| invalid(format!("in the [case] table of the config: {e}")))?
-        }
-    };
+    let mut p = with_case_table(ConsolidationParams::for_case(case)?, table)?;
     if let Some(n) = o.cells {
         p.cells = n;
     }

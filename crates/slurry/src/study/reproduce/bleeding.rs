@@ -97,21 +97,42 @@ impl BleedRow {
 }
 
 fn run_1d(case: &str, h: ViscosityHistory) -> BleedOutcome {
-    let meas = paper().bleeding_measurement(case);
     let r = Bleed1dParams::for_case(case)
         .and_then(|prm| paper_source(case, h).and_then(|src| bleed1d::run(&prm, src.as_ref())));
+    outcome(
+        case,
+        r.map(|r| {
+            let profile = r.profile.iter().map(|x| (x.water, x.height_m * 1e3));
+            OneDReading {
+                bleeding_rate_percent: r.bleeding_rate_percent,
+                cement_bottom_vs_top_percent: r.cement_bottom_vs_top_percent,
+                profile: profile.collect(),
+                readings_h_percent: r.readings,
+            }
+        }),
+    )
+}
+
+/// What a 1-D run gives the report: its bleeding, segregation, water profile (water
+/// fraction, height mm) and hourly readings.
+struct OneDReading {
+    bleeding_rate_percent: f64,
+    cement_bottom_vs_top_percent: f64,
+    profile: Vec<(f64, f64)>,
+    readings_h_percent: Vec<(f64, f64)>,
+}
+
+/// The outcome of a 1-D run of `case` beside its measurement.
+fn outcome(case: &str, r: Result<OneDReading, impl std::fmt::Display>) -> BleedOutcome {
+    let meas = paper().bleeding_measurement(case);
     match r {
         Ok(r) => BleedOutcome::OneD(Bleed1dRow {
             bleeding_rate_percent: r.bleeding_rate_percent,
             measured_percent: meas.map(|m| m.bleeding_rate_percent),
             measured_std_percent: meas.map(|m| m.std_percent),
             cement_bottom_vs_top_percent: r.cement_bottom_vs_top_percent,
-            profile: r
-                .profile
-                .iter()
-                .map(|x| (x.water, x.height_m * 1e3))
-                .collect(),
-            readings_h_percent: r.readings,
+            profile: r.profile,
+            readings_h_percent: r.readings_h_percent,
         }),
         Err(e) => BleedOutcome::Failed {
             bleeding_rate_percent: None,
@@ -132,31 +153,27 @@ fn particles_by_phase(p: &mps_core::particles::Particles<2>) -> [Vec<(f64, f64)>
 }
 
 fn run_consolidation(case: &str, h: ViscosityHistory) -> BleedOutcome {
-    let meas = paper().bleeding_measurement(case);
     let r = ConsolidationParams::for_case(case)
         .map_err(consolidation::ConsolidationError::from)
         .and_then(|prm| {
             let src = paper_source(case, h)?;
             consolidation::run(&prm, src.as_ref())
         });
-    match r {
-        Ok(r) => BleedOutcome::OneD(Bleed1dRow {
-            bleeding_rate_percent: r.bleeding_rate_percent,
-            measured_percent: meas.map(|m| m.bleeding_rate_percent),
-            measured_std_percent: meas.map(|m| m.std_percent),
-            cement_bottom_vs_top_percent: r.cement_bottom_vs_top_percent,
-            profile: r
+    outcome(
+        case,
+        r.map(|r| {
+            let profile = r
                 .profile
                 .iter()
-                .map(|x| (1.0 - x.solid_fraction, x.height_m * 1e3))
-                .collect(),
-            readings_h_percent: r.readings,
+                .map(|x| (1.0 - x.solid_fraction, x.height_m * 1e3));
+            OneDReading {
+                bleeding_rate_percent: r.bleeding_rate_percent,
+                cement_bottom_vs_top_percent: r.cement_bottom_vs_top_percent,
+                profile: profile.collect(),
+                readings_h_percent: r.readings,
+            }
         }),
-        Err(e) => BleedOutcome::Failed {
-            bleeding_rate_percent: None,
-            error: e.to_string(),
-        },
-    }
+    )
 }
 
 fn run_mps(case: &str, h: ViscosityHistory, l0_m: f64) -> BleedOutcome {

@@ -233,7 +233,7 @@ fn flow_case_writes_summary_series_and_frames() {
 fn bleed_coarse_run_writes_the_contract() {
     let d = tmp("bleed-run");
     // slurry-mps bleed --case Case-1 --viscosity time-dependent --particle-size 5
-    //   --time-scale 400000 --quiet --out DIR
+    //   --time-scale 400000 --model kynch --quiet --out DIR
     let v = run_summary(
         &[
             "bleed",
@@ -245,6 +245,8 @@ fn bleed_coarse_run_writes_the_contract() {
             "5",
             "--time-scale",
             "400000",
+            "--model",
+            "kynch",
         ],
         &d,
     );
@@ -284,9 +286,17 @@ fn bleed_coarse_run_writes_the_contract() {
 #[test]
 fn bleed_at_10_degrees_is_reported() {
     let d = tmp("bleed-10");
-    // slurry-mps bleed --temperature 10 --particle-size 5 --quiet --out DIR
+    // slurry-mps bleed --temperature 10 --particle-size 5 --model kynch --quiet --out DIR
     let v = run_summary(
-        &["bleed", "--temperature", "10", "--particle-size", "5"],
+        &[
+            "bleed",
+            "--temperature",
+            "10",
+            "--particle-size",
+            "5",
+            "--model",
+            "kynch",
+        ],
         &d,
     );
     assert_eq!(v["temperature_c"], 10.0);
@@ -440,4 +450,37 @@ fn emulator_shards_merge_bit_identically() {
     // A second build of the same directory runs nothing.
     let out = run_ok(&["emulator", "build", "--spec", &spec, "--out", s(&one)]);
     assert!(String::from_utf8_lossy(&out.stdout).contains("0 run now, 6 already done"));
+}
+
+#[test]
+#[ignore = "slow validation: four 2-D MPS bleeding runs at 2.5 mm, about 20 s"]
+fn bleed_on_consolidation_follows_its_one_d_column() {
+    let d = tmp("bleed-cons");
+    // slurry-mps bleed --particle-size 2.5 --compare --quiet --out DIR (four runs, 2-D)
+    let v = run_summary(&["bleed", "--particle-size", "2.5", "--compare"], &d);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4);
+    for r in runs {
+        assert_eq!(r["bleeding_model"], "consolidation");
+        let row = num(r, &["bleeding_resolution_percent"]);
+        assert_eq!(row, 1.25);
+        let (mps, one) = (
+            num(r, &["bleeding_rate_percent"]),
+            num(r, &["one_d", "bleeding_rate_percent"]),
+        );
+        assert!(
+            (mps - one).abs() <= row,
+            "{}: MPS {mps} vs 1-D {one}",
+            r["case"]
+        );
+        assert_eq!(r["phase_counts_initial"], r["phase_counts_final"]);
+    }
+    // Recorded: Case-1 time-dependent two rows, the 1-D column at 80 cells 2.499 %.
+    assert_at(&runs[0], &["bleeding_rate_percent"], 2.5, 1e-12);
+    assert_at(
+        &runs[0],
+        &["one_d", "bleeding_rate_percent"],
+        2.499255670376954,
+        REPRODUCIBLE,
+    );
 }

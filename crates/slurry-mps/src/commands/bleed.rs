@@ -8,9 +8,11 @@ use clap::Args;
 use mps_core::SolverParams;
 use serde::Serialize;
 use slurry::bleed1d::{run as run_1d, ViscosityHistory};
+use slurry::bleed_test::row_flux::row_params;
 use slurry::bleed_test::{
     run_bleed, BleedOptions, BleedOutcome, BleedRunOptions, BleedSummary, BleedTestConfig, OneDTwin,
 };
+use slurry::bleeding_model::BleedingModelChoice;
 use slurry::paper::paper;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -252,9 +254,24 @@ fn compare_one(
         .out_dir()
         .map(|d| d.join(format!("{case}-{}", history.name())));
     let mut v = dispatch(a, &cfg, solver, sub.as_deref())?;
-    let p1 = cfg.one_d_twin();
-    let r1 = run_1d(&p1, cfg.source()?.as_ref())?;
-    v.summary.one_d = Some(OneDTwin::new(&r1, p1));
+    let source = cfg.source()?;
+    v.summary.one_d = Some(match cfg.bleeding_model {
+        BleedingModelChoice::Kynch => {
+            let p1 = cfg.one_d_twin();
+            OneDTwin::new(&run_1d(&p1, source.as_ref())?, p1)
+        }
+        BleedingModelChoice::Consolidation => {
+            let l0 = v.summary.particle_size_mm * 1e-3;
+            let rows = (cfg.fill_height_m / l0).round() as usize;
+            let p1 = row_params(
+                case,
+                (rows, l0),
+                (cfg.age_at_start_s, cfg.duration_s),
+                cfg.temperature_c,
+            )?;
+            OneDTwin::consolidation(&slurry::consolidation::run(&p1, source.as_ref())?, p1)
+        }
+    });
     Ok(v)
 }
 

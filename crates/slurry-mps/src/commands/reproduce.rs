@@ -694,8 +694,10 @@ fn bleed_row(b: &BleedRow) -> [String; 6] {
             c,
             h,
             format!(
-                "MPS 2-D Kynch, {} mm (deficit estimate {:.2} %)",
-                x.particle_size_mm, x.deficit_estimate_percent
+                "MPS 2-D consolidation, {} mm (one row = {:.2} %; deficit estimate {:.2} %)",
+                x.particle_size_mm,
+                x.particle_size_mm / 2.0,
+                x.deficit_estimate_percent
             ),
             f2(x.bleeding_rate_percent),
             meas_pm,
@@ -712,7 +714,7 @@ fn bleed_row(b: &BleedRow) -> [String; 6] {
         (BleedOutcome::Failed { error, .. }, _) => [
             c,
             h,
-            "MPS 2-D (Kynch)".into(),
+            "MPS 2-D (consolidation)".into(),
             format!("failed: {error}"),
             "".into(),
             p7,
@@ -804,7 +806,7 @@ fn bleeding_section(
     if !far.is_empty() {
         rep.note(format!(
             "Differs from the paper by more than 1 percentage point (our models vs Table 7): \
-             {}. Kynch models (1-D and MPS): with the 0 min rheology held for 24 h (τy ≈ 2 Pa, \
+             {}. Kynch model (1-D): with the 0 min rheology held for 24 h (τy ≈ 2 Pa, \
              below the 18–23 Pa that hold the grains) the solids settle to the packing limit, \
              Br = 1 − φ0/φmax ≈ 86 %. The consolidation model bleeds at the Darcy rate \
              u0 (1 − 1/B) ≈ 0.46 mm/h for 24 h (5.5 %) with constant rheology, and freezes \
@@ -836,12 +838,12 @@ fn bleeding_section(
         "The 1-D (Kynch) model's one free constant (the effective settling diameter) is \
          calibrated on Case-1 time-dependent to the measured 2.5 %, so that row matches by \
          construction; every other row is a prediction. The MPS bleeding model (water, cement \
-         and bentonite particles, Table 4 densities) moves its grains by the same drift law \
-         and Kynch fluxes on its lattice rows; its one constant is the same calibration done \
-         on its 1-D twin with the Table 4 densities (533 um), and at 1 mm it agrees with that \
-         twin within one row (docs/bleeding-mps.md). Its clear-water reading is quantised by \
-         the row height (1.25 % of the specimen at the quick 2.5 mm, 0.5 % at 1 mm); it does \
-         not yet follow the consolidation physics (issue 17, open).",
+         and bentonite particles, Table 4 densities) moves its grains across its lattice rows \
+         by the flux of the 1-D consolidation column (the same code and parameters, one cell \
+         per row; `bleed --model kynch` for the Kynch drift), so it agrees with the \
+         consolidation row within one row (docs/bleeding-mps.md). Its clear-water reading is \
+         quantised by the row height (1.25 % of the specimen at the quick 2.5 mm, 0.5 % at \
+         1 mm): a 0 means below one row.",
     );
     for (stem, what) in &figs11 {
         rep.figure(

@@ -47,6 +47,9 @@ pub enum BleedTestError {
     /// Solver set-up or step failure.
     #[error(transparent)]
     Sim(#[from] mps_core::SimError),
+    /// The consolidation column behind the rows failed.
+    #[error(transparent)]
+    Consolidation(#[from] crate::consolidation::ConsolidationError),
     /// Output failure.
     #[error("writing {path}: {source}")]
     Io {
@@ -114,6 +117,10 @@ pub enum SolverDensity {
 pub struct BleedTestConfig {
     /// Paper case whose Table 8 rheology the slurry follows (default `Case-1`).
     pub case: String,
+    /// How the solids move (default `consolidation`: the rows follow the 1-D
+    /// consolidation column of `bleed-1d`, [`super::row_flux`]; `kynch`: Stokes drift
+    /// with Kynch fluxes and the wall-plug arrest).
+    pub bleeding_model: crate::bleeding_model::BleedingModelChoice,
     /// Time-dependent (Table 8 at 0/30/60 min, linear, held after 60 min) or constant
     /// (the 0 min values) rheology (default time-dependent).
     pub history: ViscosityHistory,
@@ -248,6 +255,7 @@ impl BleedTestConfig {
         };
         Ok(Self {
             case: case.to_string(),
+            bleeding_model: Default::default(),
             history,
             rheology_override: None,
             law: ViscosityLaw::BiViscosity,

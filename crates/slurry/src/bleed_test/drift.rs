@@ -411,21 +411,9 @@ impl<const D: usize> DriftStepper<D> {
     ) -> DriftStepStats {
         let l0 = sim.consts().l0;
         let index_of_id = self.index_of_id(sim.particles());
-        let (ids, dims) = (&self.id_at_site, self.dims);
-        let at = |s: &[usize; D]| Self::index_at(ids, &dims, &index_of_id, s);
-        let p = sim.particles_mut();
         let nrows = self.dims[D - 1];
-        let per_row: usize = self.dims[..D - 1].iter().product();
-        let site_of_flat = |mut f: usize| -> [usize; D] {
-            let mut s = [0usize; D];
-            for k in 0..D {
-                s[k] = f % self.dims[k];
-                f /= self.dims[k];
-            }
-            s
-        };
         // Row contents at the start of the step: sites, grains per phase.
-        let (sites, grains) = self.row_counts(p, &index_of_id);
+        let (sites, grains) = self.row_counts(sim.particles(), &index_of_id);
         let rho_f = cfg.water_density_kg_m3;
         let weight = cfg.solids_buoyant_weight_n_m3();
         let phases = [CEMENT, BENTONITE];
@@ -469,7 +457,69 @@ impl<const D: usize> DriftStepper<D> {
             }
         }
         stats.max_step_fraction = stats.max_speed_m_s * dt_phys_s / l0;
-        // Move the owed grains, bottom face first.
+        let moved = self.move_owed(sim);
+        stats.swaps = moved.swaps;
+        stats.blocked = moved.blocked;
+        stats
+    }
+
+    /// The consolidation step (`row` neighbourhood): the solid volume per unit area
+    /// `crossed_m[a − 1]` (m) that the 1-D column moved down across the face between
+    /// rows a − 1 and a ([`super::row_flux::RowFlux::advance`]) is owed as
+    /// crossed · (sites of row a) / l0 grains, split among the phases in proportion to
+    /// row a's grains, and moved as in the Kynch row step. Upward crossings (none in a
+    /// consolidating column) are ignored. Rows from `clear_from_row` up lie wholly above
+    /// the column's mud line: they owe all their grains (so the rounding to whole grains
+    /// leaves no grain in the clear water).
+    pub fn apply_owed(
+        &mut self,
+        sim: &mut Simulation<D>,
+        crossed_m: &[f64],
+        clear_from_row: usize,
+    ) -> DriftStepStats {
+        self.steps += 1;
+        let l0 = sim.consts().l0;
+        let index_of_id = self.index_of_id(sim.particles());
+        let (sites, grains) = self.row_counts(sim.particles(), &index_of_id);
+        for (f, &c) in crossed_m.iter().enumerate() {
+            let a = f + 1;
+            let total = (grains[a][0] + grains[a][1]) as f64;
+            if c <= 0.0 || total == 0.0 || a >= sites.len() {
+                continue;
+            }
+            let owed = c * sites[a] as f64 / l0;
+            for k in 0..2 {
+                self.face_acc[a][k] += owed * grains[a][k] as f64 / total;
+            }
+        }
+        for a in clear_from_row.max(1)..grains.len() {
+            for k in 0..2 {
+                self.face_acc[a][k] = self.face_acc[a][k].max(grains[a][k] as f64);
+            }
+        }
+        self.move_owed(sim)
+    }
+
+    /// Move the whole grains owed across the faces (`face_acc`), bottom face first: each
+    /// goes from row a to the nearest water site of row a − 1 (straight below if it is
+    /// water), trading places with the water.
+    fn move_owed(&mut self, sim: &mut Simulation<D>) -> DriftStepStats {
+        let index_of_id = self.index_of_id(sim.particles());
+        let (ids, dims) = (&self.id_at_site, self.dims);
+        let at = |s: &[usize; D]| Self::index_at(ids, &dims, &index_of_id, s);
+        let p = sim.particles_mut();
+        let nrows = self.dims[D - 1];
+        let per_row: usize = self.dims[..D - 1].iter().product();
+        let site_of_flat = |mut f: usize| -> [usize; D] {
+            let mut s = [0usize; D];
+            for k in 0..D {
+                s[k] = f % self.dims[k];
+                f /= self.dims[k];
+            }
+            s
+        };
+        let phases = [CEMENT, BENTONITE];
+        let mut stats = DriftStepStats::default();
         for a in 1..nrows {
             for k in 0..2 {
                 let phase = phases[k];

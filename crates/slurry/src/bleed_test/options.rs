@@ -52,6 +52,11 @@ pub struct BleedOptions {
     /// Test duration in hours (default 24).
     #[cfg_attr(feature = "clap", arg(long, value_name = "H"))]
     pub duration_h: Option<f64>,
+    /// Bleeding model (default consolidation: the particle rows follow the 1-D
+    /// consolidation column of `bleed-1d`; kynch: Stokes drift, Kynch fluxes, wall-plug
+    /// arrest).
+    #[cfg_attr(feature = "clap", arg(long, value_enum))]
+    pub model: Option<crate::bleeding_model::BleedingModelChoice>,
 }
 
 impl Default for BleedOptions {
@@ -66,6 +71,7 @@ impl Default for BleedOptions {
             solids: None,
             settling_diameter_um: None,
             duration_h: None,
+            model: None,
         }
     }
 }
@@ -105,6 +111,9 @@ impl BleedOptions {
         }
         if let Some(sol) = self.solids {
             c.lumped_solids = sol == SolidsSettling::Lumped;
+        }
+        if let Some(m) = self.model {
+            c.bleeding_model = m;
         }
         Ok(c)
     }

@@ -3,8 +3,10 @@
 use super::config::{BleedTestConfig, BleedTestError};
 use super::drift::{DriftStepStats, DriftStepper};
 use super::measure::{measure, profile, BleedMeasure, ProfileBin};
+use super::row_flux::{row_params, row_scale, RowFlux};
 use super::setup::{build, BleedSetup};
 use crate::bleed1d::READING_TIMES_H;
+use crate::bleeding_model::BleedingModelChoice;
 use mps_core::io::{write_vtu, CsvTable, PvdIndex};
 use mps_core::params::SolverParams;
 use mps_core::runner::RunStats;
@@ -275,6 +277,23 @@ pub fn run_bleed<const D: usize>(
         DriftStepper::new(&sim, cfg.fraction_neighbourhood, cfg.fraction_radius_factor);
     let rows_by_id = stepper.rows_by_id();
     let nrows = stepper.rows();
+    let consolidation = match cfg.bleeding_model {
+        BleedingModelChoice::Consolidation => Some(row_params(
+            &cfg.case,
+            (nrows, l0),
+            (cfg.age_at_start_s, cfg.duration_s),
+            cfg.temperature_c,
+        )?),
+        BleedingModelChoice::Kynch => None,
+    };
+    let scale = consolidation
+        .as_ref()
+        .map(|p| row_scale(p, source.as_ref()))
+        .transpose()?;
+    let mut row_flux = consolidation
+        .as_ref()
+        .zip(scale.as_deref())
+        .map(|(p, sc)| RowFlux::new(p, sc, nrows, l0));
     let z0 = heights_by_id(&sim);
     let meas = |sim: &Simulation<D>| {
         let b = profile(sim.particles(), &rows_by_id, nrows, l0);
@@ -298,8 +317,16 @@ pub fn run_bleed<const D: usize>(
         let dt_sim = sim.time_s() - t0;
         let dt_phys = (s * dt_sim).min(cfg.duration_s - t_phys);
         let age_mid = cfg.age_at_start_s + t_phys + 0.5 * dt_phys;
-        let params_mid = source.params_at(age_mid);
-        let st = stepper.apply(&mut sim, cfg, &drift, &params_mid, age_mid, dt_phys);
+        let st = match row_flux.as_mut() {
+            Some(f) => {
+                let crossed = f.advance(t_phys + dt_phys)?;
+                stepper.apply_owed(&mut sim, &crossed, f.first_clear_row(l0))
+            }
+            None => {
+                let params_mid = source.params_at(age_mid);
+                stepper.apply(&mut sim, cfg, &drift, &params_mid, age_mid, dt_phys)
+            }
+        };
         t_phys += dt_phys;
         tally.record(&info, &st, cfg.age_at_start_s, t_phys, dt_phys);
         monitors.push(info.csv_row());
@@ -390,6 +417,7 @@ mod tests {
     fn stokes_check(hood: FractionNeighbourhood, exponent: f64) {
         let l0 = 1e-3;
         let mut cfg = BleedTestConfig {
+            bleeding_model: BleedingModelChoice::Kynch,
             fraction_neighbourhood: hood,
             hindrance_exponent: exponent,
             column_width_m: 0.02,
@@ -538,6 +566,7 @@ mod tests {
             ),
         ] {
             let cfg = BleedTestConfig {
+                bleeding_model: BleedingModelChoice::Kynch,
                 history,
                 duration_s: hours * 3600.0,
                 time_scale: scale,
@@ -577,6 +606,46 @@ mod tests {
                 o.result.deficit_percent,
                 twin.bleeding_rate_percent
             );
+        }
+    }
+
+    /// The consolidation model on the rows (issue 17 item 5): a 2-D 2.5 mm bag (80 rows,
+    /// 1.25 % a row) follows the 1-D consolidation column of `bleed-1d` (80 cells, the
+    /// same parameters): every hourly reading and the deficit within one row, Case-1's
+    /// 24 h reading the 2 rows (2.50 %) of the column's 2.499 %, phases conserved.
+    #[test]
+    #[ignore = "slow validation: two coarse 2-D MPS consolidation runs, about 10 s in release"]
+    fn mps_consolidation_follows_the_one_d_column() {
+        for (case, want) in [("Case-1", 2.5), ("Case-2", 0.0)] {
+            let cfg = BleedTestConfig {
+                case: case.into(),
+                ..BleedTestConfig::default()
+            };
+            assert_eq!(cfg.bleeding_model, BleedingModelChoice::Consolidation);
+            let (o, _) = run_bleed::<2>(
+                &cfg,
+                &solver(0.0025),
+                &BleedRunOptions::default(),
+                &mut |_, _| {},
+            )
+            .unwrap();
+            assert_eq!(o.final_phase_counts, o.setup.phase_counts);
+            let p = row_params(case, (80, 0.0025), (0.0, 86_400.0), None).unwrap();
+            let twin = crate::consolidation::run(&p, cfg.source().unwrap().as_ref()).unwrap();
+            let row = 100.0 / 80.0;
+            for (&(h, mps), &(_, one)) in o.readings.iter().zip(&twin.readings) {
+                assert!(
+                    (mps - one).abs() <= row,
+                    "{case} {h} h: MPS {mps} vs 1-D {one}"
+                );
+            }
+            assert!(
+                (o.result.deficit_percent - twin.bleeding_rate_percent).abs() <= row,
+                "{case}: deficit {} vs 1-D {}",
+                o.result.deficit_percent,
+                twin.bleeding_rate_percent
+            );
+            assert_eq!(o.result.bleeding_percent, want, "{case}");
         }
     }
 

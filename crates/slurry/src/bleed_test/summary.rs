@@ -32,21 +32,45 @@ pub struct OneDTwin {
     pub bleeding_percent_at_h: BTreeMap<String, f64>,
     /// Cement content of the bottom against the top third (percent).
     pub cement_bottom_vs_top_percent: f64,
-    /// Age at which all unpacked solids are held (min).
+    /// Age at which all unpacked solids are held (min; Kynch only).
     pub arrest_age_min: Option<f64>,
     /// Its parameters.
-    pub parameters: Bleed1dParams,
+    pub parameters: TwinParameters,
+}
+
+/// The parameters of a 1-D twin, of either model.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum TwinParameters {
+    /// Kynch settling.
+    Kynch(Bleed1dParams),
+    /// Consolidation.
+    Consolidation(crate::consolidation::ConsolidationParams),
 }
 
 impl OneDTwin {
-    /// The twin of a 1-D result `r` with parameters `p`.
+    /// The twin of a Kynch 1-D result `r` with parameters `p`.
     pub fn new(r: &Bleed1dResult, p: Bleed1dParams) -> Self {
         Self {
             bleeding_rate_percent: r.bleeding_rate_percent,
             bleeding_percent_at_h: readings_by_hour(&r.readings),
             cement_bottom_vs_top_percent: r.cement_bottom_vs_top_percent,
             arrest_age_min: r.arrest_age_s.map(|s| s / 60.0),
-            parameters: p,
+            parameters: TwinParameters::Kynch(p),
+        }
+    }
+
+    /// The twin of a consolidation result `r` with parameters `p`.
+    pub fn consolidation(
+        r: &crate::consolidation::ConsolidationResult,
+        p: crate::consolidation::ConsolidationParams,
+    ) -> Self {
+        Self {
+            bleeding_rate_percent: r.bleeding_rate_percent,
+            bleeding_percent_at_h: readings_by_hour(&r.readings),
+            cement_bottom_vs_top_percent: r.cement_bottom_vs_top_percent,
+            arrest_age_min: None,
+            parameters: TwinParameters::Consolidation(p),
         }
     }
 }
@@ -57,6 +81,8 @@ impl OneDTwin {
 pub struct BleedSummary {
     /// "mps".
     pub model: &'static str,
+    /// How the solids move (`consolidation`, `kynch`).
+    pub bleeding_model: &'static str,
     /// Dimension.
     pub dim: usize,
     /// Case name.
@@ -156,6 +182,7 @@ impl BleedSummary {
             });
         Self {
             model: "mps",
+            bleeding_model: cfg.bleeding_model.name(),
             dim,
             case: cfg.case.clone(),
             viscosity: cfg.history.name(),
@@ -191,7 +218,13 @@ impl BleedSummary {
             } else {
                 "calibrated on Case-1 time-dependent (2.5 %) with the 1-D twin of this model for its density set (bleed1d::CALIBRATED_SETTLING_DIAMETER_TABLE4_M = 533.3 um for Table 4, CALIBRATED_SETTLING_DIAMETER_M = 469.4 um for true densities); the MPS runs are not calibrated themselves"
             },
-            drift: cfg.drift().describe(),
+            drift: match cfg.bleeding_model {
+                crate::bleeding_model::BleedingModelChoice::Consolidation => format!(
+                    "consolidation: the material rows follow the 1-D consolidation column of bleed-1d (one cell per row, S_b = {} m2/kg, Py tied to tau_y); the settling diameters are not used",
+                    crate::consolidation::CALIBRATED_BENTONITE_SURFACE_M2_KG
+                ),
+                crate::bleeding_model::BleedingModelChoice::Kynch => cfg.drift().describe(),
+            },
             seed: cfg.seed,
             temperature_c: cfg.temperature_c.unwrap_or(20.0),
             parameters: cfg.clone(),

@@ -201,6 +201,19 @@ impl<'a> Column<'a> {
         &self.sigma
     }
 
+    /// Solid volume per unit area below height `z_m` (m): whole cells, and the share
+    /// of the cell that holds `z_m` (uniform within a cell).
+    pub fn solid_below_m(&self, z_m: f64) -> f64 {
+        let mut top = 0.0;
+        for (k, &h) in self.h.iter().enumerate() {
+            if z_m < top + h {
+                return self.dm * (k as f64 + ((z_m - top) / h).max(0.0));
+            }
+            top += h;
+        }
+        self.dm * self.h.len() as f64
+    }
+
     /// Height of the mud line (the top of the solids) (m).
     pub fn height_m(&self) -> f64 {
         self.h.iter().sum()

@@ -36,7 +36,10 @@ pub use params::{
     water_viscosity_pa_s, ConsolidationParams, PermeabilityChoice, YieldAgeing,
     CALIBRATED_BENTONITE_SURFACE_M2_KG, WATER_VISCOSITY_20C_PA_S,
 };
-pub use run::{run, run_with_scale, ConsolidationError, ConsolidationResult, ConsolidationRow};
+pub use run::{
+    column, run, run_with_scale, step_error, yield_scale, ConsolidationError, ConsolidationResult,
+    ConsolidationRow,
+};
 
 #[cfg(test)]
 mod tests;

@@ -1,6 +1,6 @@
 //! One run of the consolidation model: the column, the readings and the closed forms.
 
-use super::column::{Column, ColumnGrid, ColumnLaws};
+use super::column::{Column, ColumnGrid, ColumnLaws, StepFailure};
 use super::equilibrium::{ClosedForms, ColumnAtRest};
 use super::laws::{FixedScale, ShearTiedScale, YieldScale};
 use super::params::{ConsolidationParams, YieldAgeing};
@@ -116,35 +116,35 @@ pub fn run(
     params: &ConsolidationParams,
     source: &dyn AgeingSource,
 ) -> Result<ConsolidationResult, ConsolidationError> {
+    let scale = yield_scale(params, source)?;
+    run_with_scale(params, scale.as_ref())
+}
+
+/// The yield scale P(t) of `params` on the rheology history `source`: tied to τy(t),
+/// or fixed at its start value (checks the parameters and the network first).
+pub fn yield_scale<'a>(
+    params: &ConsolidationParams,
+    source: &'a dyn AgeingSource,
+) -> Result<Box<dyn YieldScale + 'a>, ConsolidationError> {
     params.validate()?;
     params.check_network()?;
     let tau0 = source.params_at(params.age_at_start_s).yield_stress_pa;
     if tau0.is_nan() || tau0 <= 0.0 {
         return Err(ConsolidationError::NoYieldStress(tau0));
     }
-    let shape = params.yield_shape();
-    let f0 = shape.f(params.initial_solid_fraction());
-    let tied = ShearTiedScale {
-        ratio: params.compressive_to_shear_ratio,
-        shape_at_phi0: f0,
-        source,
-    };
-    let fixed = FixedScale(params.compressive_to_shear_ratio * tau0 / f0);
-    let scale: &dyn YieldScale = match params.yield_ageing {
-        YieldAgeing::FollowsYieldStress => &tied,
-        YieldAgeing::None => &fixed,
-    };
-    run_with_scale(params, scale)
+    let f0 = params.yield_shape().f(params.initial_solid_fraction());
+    Ok(match params.yield_ageing {
+        YieldAgeing::FollowsYieldStress => Box::new(ShearTiedScale {
+            ratio: params.compressive_to_shear_ratio,
+            shape_at_phi0: f0,
+            source,
+        }),
+        YieldAgeing::None => Box::new(FixedScale(params.compressive_to_shear_ratio * tau0 / f0)),
+    })
 }
 
-/// Run with an explicit yield scale P(t).
-pub fn run_with_scale(
-    params: &ConsolidationParams,
-    scale: &dyn YieldScale,
-) -> Result<ConsolidationResult, ConsolidationError> {
-    params.validate()?;
-    let start = Instant::now();
-    let phi0 = params.initial_solid_fraction();
+/// A column of `params` filled uniformly, on the yield scale `scale`.
+pub fn column<'a>(params: &ConsolidationParams, scale: &'a dyn YieldScale) -> Column<'a> {
     let laws = ColumnLaws {
         permeability: params.permeability_law(),
         shape: params.yield_shape(),
@@ -155,22 +155,37 @@ pub fn run_with_scale(
     };
     let grid = ColumnGrid {
         fill_height_m: params.fill_height_m,
-        initial_solid_fraction: phi0,
+        initial_solid_fraction: params.initial_solid_fraction(),
         cells: params.cells,
         age_at_start_s: params.age_at_start_s,
         max_time_step_s: params.max_time_step_s,
     };
-    let mut col = Column::new(laws, grid);
+    Column::new(laws, grid)
+}
+
+/// The error of a failed step of a column of `cells` cells.
+pub fn step_error(f: StepFailure, cells: usize) -> ConsolidationError {
+    ConsolidationError::Step {
+        time_s: f.time_s,
+        time_step_s: f.time_step_s,
+        cell: f.cell,
+        cells,
+        reason: f.reason,
+    }
+}
+
+/// Run with an explicit yield scale P(t).
+pub fn run_with_scale(
+    params: &ConsolidationParams,
+    scale: &dyn YieldScale,
+) -> Result<ConsolidationResult, ConsolidationError> {
+    params.validate()?;
+    let start = Instant::now();
+    let mut col = column(params, scale);
     let mut kinetics = vec![(0.0, 0.0)];
     let mut readings = Vec::new();
     for t in output_times(params) {
-        col.advance_to(t).map_err(|f| ConsolidationError::Step {
-            time_s: f.time_s,
-            time_step_s: f.time_step_s,
-            cell: f.cell,
-            cells: params.cells,
-            reason: f.reason,
-        })?;
+        col.advance_to(t).map_err(|f| step_error(f, params.cells))?;
         let b = col.bleeding_percent();
         kinetics.push((t, b));
         if let Some(h) = READING_TIMES_H

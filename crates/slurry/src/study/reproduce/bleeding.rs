@@ -1,6 +1,6 @@
 //! Stage 6 of `reproduce`: bleeding of each case and viscosity history, by the 1-D
-//! consolidation model (the default), the 1-D Kynch model and the 2-D MPS model (both
-//! Kynch settling, kept for comparison) (Tables 6 and 7, Figures 11–12).
+//! consolidation model (the default), the 1-D Kynch model (kept for comparison) and the
+//! 2-D MPS model on the consolidation flux (Tables 6 and 7, Figures 11–12).
 
 use crate::bleed1d::{self, paper_source, Bleed1dParams, ViscosityHistory};
 use crate::bleed_test::{run_bleed, BleedRunOptions, BleedTestConfig, DensityChoice};
@@ -11,7 +11,7 @@ use mps_core::SolverParams;
 use serde::Serialize;
 
 /// Status line of the MPS bleeding rows.
-const MPS_STATUS: &str = "cross-checked against its 1-D twin (docs/bleeding-mps.md); calibrated only through the twin's Case-1 time-dependent constant";
+const MPS_STATUS: &str = "the particle rows follow the 1-D consolidation column (same code and parameters); within one row of it (docs/bleeding-mps.md)";
 
 /// A 1-D bleeding result.
 #[derive(Clone, Debug, Serialize)]
@@ -76,7 +76,8 @@ pub struct BleedRow {
     pub case: String,
     /// Viscosity history name.
     pub viscosity: &'static str,
-    /// `consolidation` (the default model), `1d` (Kynch) or `mps` (Kynch on particles).
+    /// `consolidation` (the default model), `1d` (Kynch) or `mps` (consolidation on
+    /// particles).
     pub model: &'static str,
     /// Table 7's simulated rate (%).
     pub paper_table7_percent: Option<f64>,

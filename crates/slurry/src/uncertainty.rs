@@ -32,9 +32,13 @@
 //! * **Settling (floc) diameter D**: two parts. (a) The measurement scatter of Case-1's
 //!   bleeding (2.5 ± 0.3 %, Table 6), which D is calibrated to: a sampled measurement B
 //!   gives D = D₀ (B/2.5)^(1/k), with k the local exponent of Br ∝ D^k of the calibration
-//!   case (measured by [`bleeding_diameter_exponent`], a linearisation of the bisection).
+//!   case (measured by [`bleeding_constant_exponent`], a linearisation of the bisection).
 //!   (b) A model-form uncertainty of ±30 % (the paper's particle-size range), common to
 //!   both cases by default (D is one model constant) or independent per case.
+//!   That is the Kynch model ([`BleedingModel::Kynch`]). With the consolidation model
+//!   (the default of the studies), the constant is the bentonite surface S_b, (a) the same
+//!   with k < 0, and (b) is one member of [`UncertaintySpec::literature`] per sample:
+//!   (φg, m, r) from their literature ranges, each with its own calibrated S_b.
 //! * **Temperature**: 20 ± 2 °C (the paper's laboratory tolerance), common to the cases
 //!   of a sample; the rheology ages on the Arrhenius equivalent age
 //!   ([`crate::temperature`]).

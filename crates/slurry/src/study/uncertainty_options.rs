@@ -106,7 +106,7 @@ pub fn arrhenius_of(activation_energy_kj_mol: Option<f64>) -> Result<Arrhenius, 
 
 impl UncertaintyOptions {
     /// `model` at the Monte Carlo resolution: Kynch at --cells, consolidation at
-    /// [`MC_CONSOLIDATION_CELLS`] and [`MC_CONSOLIDATION_STEP_S`].
+    /// `MC_CONSOLIDATION_CELLS` (25) and `MC_CONSOLIDATION_STEP_S` (300 s).
     pub fn resolution(&self, model: &BleedingModel) -> BleedingModel {
         match model {
             BleedingModel::Kynch(p) => BleedingModel::Kynch(crate::bleed1d::Bleed1dParams {

@@ -4,23 +4,13 @@
 use crate::common::{write_csv, write_summary};
 use anyhow::{Context, Result};
 use clap::Args;
-use serde::Serialize;
-use slurry::emulator::builtin::{builtin_store, BUILTIN_SOURCE};
-use slurry::emulator::model::{Emulator, EmulatorPrediction, LooRow};
-use slurry::emulator::store::DesignStore;
+use slurry::emulator::model::Emulator;
+use slurry::study::{emulator_loo, emulator_predict};
 use std::path::{Path, PathBuf};
 
 /// The emulator of `--design DIR`, else the built-in one, with where it came from.
 pub fn load_emulator(design: Option<&Path>) -> Result<(Emulator, String)> {
-    let (store, source) = match design {
-        Some(d) => (
-            DesignStore::load(d).with_context(|| format!("reading the design {}", d.display()))?,
-            d.display().to_string(),
-        ),
-        None => (builtin_store()?, BUILTIN_SOURCE.to_string()),
-    };
-    let e = Emulator::fit(&store).with_context(|| format!("fitting the emulator of {source}"))?;
-    Ok((e, source))
+    Ok(slurry::study::load_emulator(design)?)
 }
 
 /// Arguments of `emulator predict`.
@@ -46,41 +36,14 @@ pub struct PredictArgs {
     quiet: bool,
 }
 
-/// The `emulator predict` summary.
-#[derive(Serialize)]
-struct PredictSummary {
-    yield_stress_pa: f64,
-    plastic_viscosity_pa_s: f64,
-    density_kg_m3: f64,
-    spread_mm: f64,
-    spread_std_mm: f64,
-    stop_time_s: f64,
-    stop_time_std_s: f64,
-    reference_density_kg_m3: f64,
-    reference_yield_stress_pa: f64,
-    reference_plastic_viscosity_pa_s: f64,
-    emulator_source: String,
-    particle_size_mm: f64,
-}
-
 /// Entry point of `emulator predict`.
 pub fn run(a: PredictArgs) -> Result<()> {
     let (e, source) = load_emulator(a.design.as_deref())?;
-    let p: EmulatorPrediction = e.predict(a.yield_stress, a.plastic_viscosity, a.density)?;
-    let s = PredictSummary {
-        yield_stress_pa: a.yield_stress,
-        plastic_viscosity_pa_s: a.plastic_viscosity,
-        density_kg_m3: a.density,
-        spread_mm: p.spread_m * 1e3,
-        spread_std_mm: p.spread_std_m * 1e3,
-        stop_time_s: p.stop_time_s,
-        stop_time_std_s: p.stop_time_std_s,
-        reference_density_kg_m3: e.reference_density_kg_m3(),
-        reference_yield_stress_pa: p.reference_yield_stress_pa,
-        reference_plastic_viscosity_pa_s: p.reference_plastic_viscosity_pa_s,
-        emulator_source: source,
-        particle_size_mm: e.spec().particle_size_m * 1e3,
-    };
+    let s = emulator_predict(
+        &e,
+        &source,
+        (a.yield_stress, a.plastic_viscosity, a.density),
+    )?;
     if let Some(o) = &a.out {
         std::fs::create_dir_all(o).with_context(|| format!("creating {}", o.display()))?;
     }
@@ -110,40 +73,10 @@ pub struct LooArgs {
     out: Option<PathBuf>,
 }
 
-/// The `emulator loo` summary.
-#[derive(Serialize)]
-struct LooSummary {
-    emulator_source: String,
-    runs: usize,
-    censored_runs: usize,
-    spread_rms_error_percent: f64,
-    spread_max_error_percent: f64,
-    stop_time_rms_error_s: f64,
-    stop_time_max_error_s: f64,
-    rows: Vec<LooRow>,
-}
-
-fn rms(v: &[f64]) -> f64 {
-    (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
-}
-
 /// Entry point of `emulator loo`: the leave-one-out error over the design.
 pub fn loo(a: LooArgs) -> Result<()> {
     let (e, source) = load_emulator(a.design.as_deref())?;
-    let rows = e.leave_one_out();
-    let se: Vec<f64> = rows.iter().map(|r| r.spread_error_percent).collect();
-    let te: Vec<f64> = rows.iter().filter_map(|r| r.stop_time_error_s).collect();
-    let (runs, censored_runs) = e.run_counts();
-    let s = LooSummary {
-        emulator_source: source,
-        runs,
-        censored_runs,
-        spread_rms_error_percent: rms(&se),
-        spread_max_error_percent: se.iter().fold(0.0, |m: f64, x| m.max(x.abs())),
-        stop_time_rms_error_s: rms(&te),
-        stop_time_max_error_s: te.iter().fold(0.0, |m: f64, x| m.max(x.abs())),
-        rows,
-    };
+    let s = emulator_loo(&e, &source);
     let table: Vec<Vec<f64>> = s
         .rows
         .iter()

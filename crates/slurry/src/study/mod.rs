@@ -27,6 +27,7 @@ mod assess;
 mod bleed1d;
 mod case_table;
 mod consolidation;
+mod emulator_query;
 mod fast_error;
 mod flow_summary;
 mod montecarlo;
@@ -49,6 +50,10 @@ pub use bleed1d::{
 pub use consolidation::{
     consolidation_compare, consolidation_run, consolidation_run_with_band, ConsolidationComparison,
     ConsolidationOptions, ConsolidationRunSummary, ConsolidationSetup, HeightRow, HEIGHTS_M,
+};
+pub use emulator_query::{
+    emulator_loo, emulator_predict, load_emulator, EmulatorLooSummary, EmulatorPredictSummary,
+    EmulatorQueryError,
 };
 pub use fast_error::FastStudyError;
 pub use flow_summary::{FlowCase, FlowSummary, StopRuleSummary};

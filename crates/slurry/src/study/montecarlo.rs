@@ -19,7 +19,8 @@ use std::time::Instant;
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct MonteCarloOptions {
-    /// Number of samples (>= 1; 10 000 take a few seconds).
+    /// Number of samples (>= 1; 10 000 take about 17 s with the consolidation model, 28 s
+    /// with Kynch, on 2 shared cores).
     #[cfg_attr(feature = "clap", arg(long, value_name = "N", default_value_t = MonteCarloOptions::default().samples))]
     pub samples: u64,
     /// Seed of the sampler; the same seed gives the same samples on any thread count.

@@ -674,6 +674,17 @@ pub fn run_monte_carlo(
     n: u64,
     seed: u64,
 ) -> Result<MonteCarloRun, UncertaintyError> {
+    run_monte_carlo_reporting(cases, spec, (n, seed), &|_| {})
+}
+
+/// [`run_monte_carlo`], calling `done` with the number of finished samples (from the
+/// worker threads, in no particular order).
+pub fn run_monte_carlo_reporting(
+    cases: &[CaseModel],
+    spec: &UncertaintySpec,
+    (n, seed): (u64, u64),
+    done: &(dyn Fn(u64) + Sync),
+) -> Result<MonteCarloRun, UncertaintyError> {
     spec.validate()?;
     if n == 0 {
         return Err(invalid("samples = 0: need at least 1"));
@@ -682,6 +693,7 @@ pub fn run_monte_carlo(
         return Err(invalid("no cases to sample"));
     }
     let start = Instant::now();
+    let finished = std::sync::atomic::AtomicU64::new(0);
     let results: Vec<Result<SampleResult, UncertaintyError>> = (0..n)
         .into_par_iter()
         .map(|i| {
@@ -691,6 +703,7 @@ pub fn run_monte_carlo(
                 .zip(&inputs)
                 .map(|(c, inp)| evaluate_case(c, inp, t, spec))
                 .collect::<Result<Vec<_>, _>>()?;
+            done(finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
             Ok(SampleResult {
                 index: i,
                 temperature_c: t,

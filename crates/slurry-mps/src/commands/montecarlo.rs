@@ -2,11 +2,11 @@
 //! models (the study is `slurry::study::montecarlo_study`); this file writes its samples,
 //! histograms and summary.
 
-use crate::common::{write_csv, write_summary};
+use crate::common::{bar_callback, progress, write_csv, write_summary};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use slurry::bleeding_model::BleedingModel;
-use slurry::study::{montecarlo_study, MonteCarloOptions, MonteCarloStudy};
+use slurry::study::{montecarlo_study_reporting, MonteCarloOptions, MonteCarloStudy};
 use slurry_plot::plot::{Figure, Histogram};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -70,7 +70,9 @@ pub fn run(a: MonteCarloArgs) -> Result<()> {
             .build_global()
             .context("configuring threads")?;
     }
-    let mut s = montecarlo_study(&a.study)?;
+    let pb = progress(a.quiet, "montecarlo");
+    let mut s = montecarlo_study_reporting(&a.study, &bar_callback(&pb))?;
+    pb.finish_and_clear();
     let mut figures = Vec::new();
     if let Some(o) = a.out.as_deref() {
         std::fs::create_dir_all(o).with_context(|| format!("creating {}", o.display()))?;

@@ -58,7 +58,8 @@ pub use emulator_query::{
 pub use fast_error::FastStudyError;
 pub use flow_summary::{FlowCase, FlowSummary, StopRuleSummary};
 pub use montecarlo::{
-    montecarlo_study, paper_setup, CaseSummary, MonteCarloOptions, MonteCarloStudy,
+    montecarlo_study, montecarlo_study_reporting, paper_setup, CaseSummary, MonteCarloOptions,
+    MonteCarloStudy,
 };
 pub use paper_ranges::paper_sensitivity_range;
 pub use progress::{no_progress, Progress, ProgressEvent};

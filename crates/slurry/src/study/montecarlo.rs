@@ -2,6 +2,7 @@
 //! analytic flow spread, working time): the `montecarlo` study.
 
 use super::fast_error::{invalid, FastStudyError};
+use super::progress::{Progress, ProgressEvent};
 use super::spot_check::{spot_checks, SpotCheck};
 use super::stats_summary::StatsSummary;
 use super::uncertainty_options::UncertaintyOptions;
@@ -9,8 +10,8 @@ use crate::bleeding_model::BleedingModelChoice;
 use crate::flow_test::FlowTestConfig;
 use crate::paper::paper;
 use crate::uncertainty::{
-    bleeding_constant_exponent, normal_cdf, probability, run_monte_carlo, CaseModel, MonteCarloRun,
-    Probability, UncertaintySpec,
+    bleeding_constant_exponent, normal_cdf, probability, run_monte_carlo_reporting, CaseModel,
+    MonteCarloRun, Probability, UncertaintySpec,
 };
 use serde::Serialize;
 use std::time::Instant;
@@ -210,10 +211,32 @@ fn check(o: &MonteCarloOptions) -> Result<(), FastStudyError> {
 
 /// The Monte Carlo study of the paper's two cases.
 pub fn montecarlo_study(o: &MonteCarloOptions) -> Result<MonteCarloStudy, FastStudyError> {
+    montecarlo_study_reporting(o, &super::no_progress)
+}
+
+/// [`montecarlo_study`] with progress reports (the calibration of the literature
+/// ensemble, then the samples).
+pub fn montecarlo_study_reporting(
+    o: &MonteCarloOptions,
+    progress: Progress,
+) -> Result<MonteCarloStudy, FastStudyError> {
     let start = Instant::now();
     check(o)?;
+    progress(ProgressEvent {
+        fraction: 0.0,
+        message: "calibrating".into(),
+    });
     let (cases, spec) = paper_setup(o, o.temperature)?;
-    let run = run_monte_carlo(&cases, &spec, o.samples, o.seed)?;
+    let n = o.samples.max(1) as f64;
+    let done = |k: u64| {
+        if k.is_multiple_of(100) || k == o.samples {
+            progress(ProgressEvent {
+                fraction: k as f64 / n,
+                message: format!("{k} samples"),
+            });
+        }
+    };
+    let run = run_monte_carlo_reporting(&cases, &spec, (o.samples, o.seed), &done)?;
     let p_bleed = run.p_bleeds_less(0, 1);
     let p_work = run.p_works_longer(0, 1);
     let spots = spot_checks(

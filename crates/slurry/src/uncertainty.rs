@@ -52,7 +52,7 @@
 use crate::ageing::{Kww, KwwFitSpec, Param};
 use crate::bleed1d::{Bleed1dError, Bleed1dParams};
 use crate::bleeding_model::{BleedingError, BleedingModel, BleedingModelChoice};
-use crate::consolidation::band::LiteratureMember;
+use crate::consolidation::literature::LiteratureMember;
 use crate::flow_test::FlowTestConfig;
 use crate::inverse::roussel_coussot_yield_stress_pa;
 use crate::mix::paper_case;

@@ -4,6 +4,7 @@
 //! recalibrates the one constant (the bentonite surface) on the Case-1 measurement, so
 //! the band is that of the predictions given the calibration.
 
+use super::literature::LiteratureMember;
 use super::params::ConsolidationParams;
 use super::run::{run, ConsolidationError};
 use crate::rheology::AgeingSource;
@@ -75,32 +76,6 @@ pub struct Band {
     pub p_less: Option<Probability>,
     /// Calibrated surface percentiles (m²/kg): 5th, 50th, 95th.
     pub calibrated_surface_p05_p50_p95_m2_kg: [f64; 3],
-}
-
-/// One member of a literature ensemble: sampled (φg, m, r) and the bentonite surface
-/// S_b calibrated with them on the calibration measurement.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct LiteratureMember {
-    /// Gel point φg (–).
-    pub gel_point: f64,
-    /// Exponent m of Py (–).
-    pub yield_exponent: f64,
-    /// r = Py(φ0)/τy (–).
-    pub compressive_to_shear_ratio: f64,
-    /// Calibrated S_b (m²/kg).
-    pub bentonite_specific_surface_m2_kg: f64,
-}
-
-impl LiteratureMember {
-    /// `p` with the member's (φg, m, r); S_b is left as in `p` (the sampler sets it).
-    pub fn apply(&self, p: &ConsolidationParams) -> ConsolidationParams {
-        ConsolidationParams {
-            gel_point: self.gel_point,
-            yield_exponent: self.yield_exponent,
-            compressive_to_shear_ratio: self.compressive_to_shear_ratio,
-            ..p.clone()
-        }
-    }
 }
 
 /// `members` members of the literature ensemble of `ranges` with `seed` (the same

@@ -27,6 +27,7 @@ mod calibrate;
 pub mod column;
 pub mod equilibrium;
 pub mod laws;
+pub mod literature;
 mod params;
 mod run;
 mod tridiag;

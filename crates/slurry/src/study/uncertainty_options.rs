@@ -4,7 +4,8 @@
 
 use super::fast_error::{invalid, FastStudyError};
 use crate::bleeding_model::{BleedingModel, BleedingModelChoice};
-use crate::consolidation::band::{literature_ensemble, LiteratureMember, LiteratureRanges};
+use crate::consolidation::band::{literature_ensemble, LiteratureRanges};
+use crate::consolidation::literature::LiteratureMember;
 use crate::temperature::{
     check_temperature_c, ActivationEnergy, Arrhenius, REFERENCE_TEMPERATURE_C,
 };

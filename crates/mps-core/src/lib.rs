@@ -31,6 +31,7 @@ pub mod params;
 pub mod particles;
 pub mod ppe;
 pub mod rheology;
+pub mod run_summary;
 pub mod runner;
 pub mod shifting;
 pub mod solver;

@@ -4,8 +4,8 @@ use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use mps_core::io::write_atomic;
+pub use mps_core::run_summary::{RunSummary, TimeSplit, WithRun};
 use mps_core::runner::{run as run_sim, Probe, RunOptions, RunStats};
-use mps_core::step_info::StepTimings;
 use mps_core::Simulation;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -203,84 +203,6 @@ pub fn drive<const D: usize>(
     })?;
     pb.finish_and_clear();
     Ok(stats)
-}
-
-/// Wall time of the solver phases, in seconds ([`TimeSplit::seconds`]) or as a share of
-/// the total ([`TimeSplit::percent`]).
-#[derive(Serialize)]
-pub struct TimeSplit {
-    neighbour: f64,
-    assembly: f64,
-    ppe: f64,
-    viscous: f64,
-    rest: f64,
-}
-
-impl TimeSplit {
-    /// Each phase of `t` through `f`.
-    fn map(t: &StepTimings, f: impl Fn(f64) -> f64) -> Self {
-        Self {
-            neighbour: f(t.neighbour_s),
-            assembly: f(t.assembly_s),
-            ppe: f(t.ppe_s),
-            viscous: f(t.viscous_s),
-            rest: f(t.rest_s),
-        }
-    }
-
-    /// The phases in seconds.
-    pub fn seconds(t: &StepTimings) -> Self {
-        Self::map(t, |x| x)
-    }
-
-    /// The phases in percent of their total.
-    pub fn percent(t: &StepTimings) -> Self {
-        let total = t.total().max(1e-12);
-        Self::map(t, |x| 100.0 * x / total)
-    }
-}
-
-/// Run statistics of a summary (particles, steps, wall time, iterations, time split).
-#[derive(Serialize)]
-pub struct RunSummary {
-    /// Particles (fluid and wall).
-    pub particles: usize,
-    /// Steps of the simulation.
-    pub steps: u64,
-    /// Wall time of this invocation (s).
-    pub wall_time_s: f64,
-    ppe_iterations_mean: f64,
-    viscous_iterations_mean: f64,
-    particle_steps_per_s: f64,
-    time_split_s: TimeSplit,
-}
-
-impl RunSummary {
-    /// The statistics of a run of `particles` particles that ended at step `sim_steps`.
-    pub fn new(stats: &RunStats, particles: usize, sim_steps: u64) -> Self {
-        let t = &stats.timings;
-        Self {
-            particles,
-            steps: sim_steps,
-            wall_time_s: stats.wall_time_s,
-            ppe_iterations_mean: stats.ppe_iterations_mean,
-            viscous_iterations_mean: stats.viscous_iterations_mean,
-            particle_steps_per_s: particles as f64 * stats.steps as f64
-                / stats.wall_time_s.max(1e-12),
-            time_split_s: TimeSplit::seconds(t),
-        }
-    }
-}
-
-/// A summary with the run statistics beside its own keys.
-#[derive(Serialize)]
-pub struct WithRun<T> {
-    /// The command's own keys.
-    #[serde(flatten)]
-    pub summary: T,
-    /// The run statistics.
-    #[serde(flatten)]
-    pub run: RunSummary,
 }
 
 /// A study progress callback that drives `pb` (position in per mille of the bar's 1000).

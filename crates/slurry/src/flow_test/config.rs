@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 /// Full model or a symmetric part of it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Symmetry {
     /// One quadrant with two free-slip mirror planes through the axis (3-D); in 2-D one
     /// half with one mirror plane. Default: 4× (2×) fewer particles, and the same spread

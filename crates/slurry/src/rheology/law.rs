@@ -105,6 +105,7 @@ impl RheologyParams {
 /// Which regularisation of the yield stress is used.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ViscosityLaw {
     /// The paper's bi-viscosity Bingham law (Eq. 4–5): μ = η + τy/γ̇ for γ̇ ≥ γ̇c,
     /// μ = η + τy/γ̇c below (default).

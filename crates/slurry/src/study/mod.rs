@@ -21,7 +21,8 @@
 //!   its Table 7 comparison ([`Bleed1dOptions`] → [`Bleed1dRunSummary`],
 //!   [`Bleed1dComparison`]).
 //!
-//! [`FlowSummary`] is the summary of one MPS flow test.
+//! [`flow_run`] runs one MPS flow test ([`FlowOptions`] → [`FlowRun`], whose summary is
+//! a [`FlowSummary`] beside the run statistics).
 
 mod assess;
 mod bleed1d;
@@ -29,6 +30,7 @@ mod case_table;
 mod consolidation;
 mod emulator_query;
 mod fast_error;
+mod flow_run;
 mod flow_summary;
 mod montecarlo;
 mod paper_ranges;
@@ -56,6 +58,7 @@ pub use emulator_query::{
     EmulatorQueryError,
 };
 pub use fast_error::FastStudyError;
+pub use flow_run::{flow_run, FlowOptions, FlowRun, FlowRunError};
 pub use flow_summary::{FlowCase, FlowSummary, StopRuleSummary};
 pub use montecarlo::{
     montecarlo_study, montecarlo_study_reporting, paper_setup, CaseSummary, MonteCarloOptions,

@@ -3,12 +3,11 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use mps_core::io::write_atomic;
 pub use mps_core::run_summary::{RunSummary, TimeSplit, WithRun};
+pub use slurry_report::write_summary;
 use mps_core::runner::{run as run_sim, Probe, RunOptions, RunStats};
 use mps_core::Simulation;
 use serde::de::DeserializeOwned;
-use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// Options every simulation command accepts.
@@ -150,17 +149,6 @@ pub fn progress(quiet: bool, label: &str) -> ProgressBar {
     );
     pb.set_prefix(label.to_string());
     pb
-}
-
-/// Write `value` as pretty JSON to DIR/summary.json (atomically), if --out was given.
-pub fn write_summary<T: Serialize + ?Sized>(out: Option<&Path>, value: &T) -> Result<()> {
-    if let Some(d) = out {
-        let path = d.join("summary.json");
-        let text = serde_json::to_string_pretty(value)? + "\n";
-        write_atomic(&path, text.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
-    Ok(())
 }
 
 /// Write a CSV file atomically, if --out was given.

@@ -71,11 +71,13 @@ pub mod inversion;
 mod inversion_csv;
 mod inversion_entry;
 pub mod posterior_inversion;
+mod posterior_verify;
 pub mod targets;
 
 pub use inversion::{InversionError, InversionOptions, InversionResult};
 pub use inversion_csv::{forward_runs_csv, table8_csv};
 pub use inversion_entry::InversionEntry;
+pub use posterior_verify::{verify_at_medians, VerifyRow};
 
 pub mod fit_summary;
 pub mod fits;

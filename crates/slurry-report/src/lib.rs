@@ -1,0 +1,17 @@
+//! Reports, figures and files of the slurry-mps studies: the rendering that the CLI
+//! (`slurry-mps`) and the Python package (`slurry_mps`) share, so both write the same
+//! directory for the same result. The studies themselves live in `slurry::study`.
+//!
+//! * [`reproduce::write_report`]: the `reproduce` report;
+//! * [`posterior::write_posterior`]: the posterior inversion's table, figures and summary;
+//! * [`inversion_figures::figures`]: Figs. 13–14 of a direct MPS inversion;
+//! * [`write_summary`]: `summary.json`, written atomically.
+
+#![warn(missing_docs)]
+
+pub mod inversion_figures;
+pub mod posterior;
+pub mod reproduce;
+mod summary;
+
+pub use summary::write_summary;

@@ -4,10 +4,10 @@ use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 pub use mps_core::run_summary::{RunSummary, TimeSplit, WithRun};
-pub use slurry_report::write_summary;
 use mps_core::runner::{run as run_sim, Probe, RunOptions, RunStats};
 use mps_core::Simulation;
 use serde::de::DeserializeOwned;
+pub use slurry_report::write_summary;
 use std::path::{Path, PathBuf};
 
 /// Options every simulation command accepts.

@@ -47,10 +47,10 @@ pub struct Bleed1dArgs {
     /// yield exponent and compressive-to-shear ratio drawn from their literature ranges,
     /// the bentonite surface recalibrated on Case-1 per sample, at most 100 cells; gives
     /// the 5th/95th percentiles and P(Case-2 bleeds less than Case-1).
-    #[arg(long, value_name = "N", default_value_t = 16)]
+    #[arg(long, value_name = "N", default_value_t = ConsolidationOptions::default().band_samples)]
     band_samples: usize,
     /// Seed of the band's sampler.
-    #[arg(long, value_name = "S", default_value_t = 1)]
+    #[arg(long, value_name = "S", default_value_t = ConsolidationOptions::default().seed)]
     seed: u64,
     /// TOML file with a `[case]` table of model parameters (SI units: m, s, kg/m3;
     /// unknown fields are errors): slurry::consolidation::ConsolidationParams fields for

@@ -198,4 +198,3 @@ fn print_table(r: &InversionResult) {
         r.forward_runs, r.simulations, r.cache_hits, r.cache_dir, r.wall_time_s
     );
 }
-

@@ -124,4 +124,3 @@ fn print_table(r: &PosteriorInversion, verify: &[VerifyRow]) {
     }
     println!("wall time {:.2} s", r.wall_time_s);
 }
-

@@ -48,4 +48,3 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     );
     Ok(())
 }
-

@@ -12,7 +12,8 @@ use crate::paper::paper;
 use serde::Serialize;
 
 /// Options of the posterior inversion.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct PosteriorInversionOptions {
     /// Standard deviation of a measured spread (mm, default 5: half the 10 mm ring

@@ -54,4 +54,3 @@ pub fn verify_at_medians(r: &PosteriorInversion, l0_mm: f64) -> Vec<VerifyRow> {
         })
         .collect()
 }
-

@@ -22,7 +22,8 @@ pub const MC_CONSOLIDATION_STEP_S: f64 = 300.0;
 pub const DEFAULT_MC_CELLS: usize = 250;
 
 /// Uncertainty options shared by the Monte Carlo and the screening of a new mix.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct UncertaintyOptions {
     /// Relative standard deviation of the inverse-analysis yield stress (percent;

@@ -20,7 +20,8 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// Options of the screening (beside the input file).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct AssessOptions {
     /// Temperature of the slurry from mixing to placement and during the bleeding
@@ -34,6 +35,7 @@ pub struct AssessOptions {
     #[cfg_attr(feature = "clap", arg(long, value_name = "S", default_value_t = AssessOptions::default().seed))]
     pub seed: u64,
     /// The input uncertainty.
+    #[serde(rename = "uncertainty")]
     #[cfg_attr(feature = "clap", command(flatten))]
     pub unc: UncertaintyOptions,
 }

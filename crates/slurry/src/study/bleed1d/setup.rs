@@ -10,7 +10,8 @@ use crate::study::fast_error::{invalid, FastStudyError};
 use serde::Serialize;
 
 /// Options of a 1-D bleeding study.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct Bleed1dOptions {
     /// Paper case (Case-1 or Case-2): its mix (volume fractions, Table 3 convention)

@@ -11,7 +11,8 @@ use crate::study::case_table::with_case_table;
 use crate::study::fast_error::{invalid, FastStudyError};
 
 /// Options of a consolidation study (the `bleed-1d` default model).
-#[derive(Clone, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct ConsolidationOptions {
     /// Paper case (Case-1 or Case-2).
     pub case: String,
@@ -31,6 +32,22 @@ pub struct ConsolidationOptions {
     pub band_samples: usize,
     /// Seed of the band.
     pub seed: u64,
+}
+
+impl Default for ConsolidationOptions {
+    fn default() -> Self {
+        Self {
+            case: "Case-1".into(),
+            viscosity: ViscosityHistory::TimeDependent,
+            cells: None,
+            column_height_m: None,
+            duration_h: None,
+            calibrate: false,
+            temperature: None,
+            band_samples: 16,
+            seed: 1,
+        }
+    }
 }
 
 /// Cells of the band's runs (at most; the grid error at 100 cells is in docs).

@@ -38,7 +38,8 @@ use std::time::Instant;
 pub const QUICK_PARTICLE_SIZE_MM: f64 = 7.0;
 
 /// Resolution of the study.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Fidelity {
     /// The paper's 2 mm flow particles.
@@ -46,7 +47,8 @@ pub enum Fidelity {
 }
 
 /// Options of the `reproduce` study (the CLI flattens this struct).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 #[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct ReproduceOptions {
     /// Coarse, fast run (the default): 7 mm flow particles, single inversion pass;

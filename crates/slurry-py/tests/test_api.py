@@ -1,0 +1,190 @@
+"""The Python package against the CLI: for the same input, the same summary.json values.
+
+The CLI binary is $SLURRY_MPS_BIN, else target/release/slurry-mps of the repository
+(built by `cargo build --release` or the CI's `cargo test --release`); a missing binary
+fails the tests instead of skipping them.
+"""
+
+import csv
+import json
+import os
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+import slurry_mps as sm
+
+ROOT = Path(__file__).resolve().parents[3]
+BIN = Path(os.environ.get("SLURRY_MPS_BIN", ROOT / "target" / "release" / "slurry-mps"))
+
+# Keys that measure the machine, not the result.
+TIMING_KEYS = {"wall_time_s", "particle_steps_per_s", "time_split_s"}
+
+
+def cli(*args, out=None, expect_ok=True):
+    """Run the CLI (in the repository root, as a user would) and return (process,
+    summary.json of OUT or None)."""
+    assert BIN.exists(), f"the CLI binary {BIN} is missing: run cargo build --release"
+    cmd = [str(BIN), *map(str, args)]
+    if out is not None:
+        cmd += ["--out", str(out)]
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    if expect_ok:
+        assert p.returncode == 0, p.stderr
+    summary = None
+    if out is not None and (Path(out) / "summary.json").exists():
+        summary = json.loads((Path(out) / "summary.json").read_text())
+    return p, summary
+
+
+def strip(v, drop=()):
+    """`v` without the timing keys (recursively) and the top-level keys in `drop`."""
+    if isinstance(v, dict):
+        return {k: strip(x) for k, x in v.items() if k not in TIMING_KEYS and k not in drop}
+    if isinstance(v, list):
+        return [strip(x) for x in v]
+    return v
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    return {h: [float(r[j]) for r in body] for j, h in enumerate(header)}
+
+
+def test_mix_case_equals_cli(tmp_path):
+    _, want = cli("mix", "--case", "Case-2", out=tmp_path)
+    got = sm.mix("Case-2")
+    assert dict(got) == want
+    # Table 2's density of Case-2 from its proportions (recorded).
+    assert got["density_kg_m3"] == pytest.approx(1191.65, abs=0.5)
+
+
+def test_mix_dict_equals_cli_file(tmp_path):
+    m = {"name": "trial", "cement_kg_m3": 250.0, "bentonite_kg_m3": 25.0,
+         "accelerator_kg_m3": 10.0, "water_kg_m3": 906.65}
+    f = tmp_path / "mix.toml"
+    f.write_text("".join(
+        f'{k} = "{v}"\n' if isinstance(v, str) else f"{k} = {v!r}\n" for k, v in m.items()))
+    _, want = cli("mix", f, out=tmp_path / "out")
+    assert dict(sm.mix(m)) == want
+
+
+def test_emulator_predict_equals_cli(tmp_path):
+    _, want = cli("emulator", "predict", "--yield-stress", 10, "--plastic-viscosity", 2,
+                  "--density", 1191, "--quiet", out=tmp_path)
+    got = sm.emulator_predict(10.0, 2.0, 1191.0)
+    assert dict(got) == want
+    assert got["spread_mm"] > 0 and got["spread_std_mm"] > 0
+
+
+def test_invert_paper_data_equals_cli(tmp_path):
+    _, want = cli("invert", "--case", "all", "--quiet", out=tmp_path)
+    got = sm.invert(case="all")
+    assert strip(dict(got)) == strip(want, drop={"figures"})
+    frame = got.to_frame()
+    assert list(frame["case"]) == ["Case-1", "Case-1", "Case-2", "Case-2", "Case-2"]
+    # Where the spread falls with age, the yield stress rises (issue 16), in both cases.
+    assert all(a["yield_stress_rises_where_spread_falls"] for a in got["ageing"])
+
+
+def test_invert_user_records_equal_cli_csv(tmp_path):
+    records = [
+        {"case": "Case-1", "age_min": 0.0, "spread_mm": 245.0, "stop_time_s": 0.35},
+        {"case": "Case-1", "age_min": 30.0, "spread_mm": 230.0, "stop_time_s": None},
+        {"case": "Case-1", "age_min": 60.0, "spread_mm": 215.0, "stop_time_s": float("nan")},
+    ]
+    f = tmp_path / "spreads.csv"
+    f.write_text("case,age_min,spread_mm,stop_time_s\nCase-1,0,245,0.35\n"
+                 "Case-1,30,230,\nCase-1,60,215,\n")
+    _, want = cli("invert", "--data", f, "--quiet", out=tmp_path / "out")
+    got = sm.invert(records, out_dir=tmp_path / "py")
+    assert strip(got["entries"]) == strip(want["entries"])
+    py_written = json.loads((tmp_path / "py" / "summary.json").read_text())
+    assert strip(py_written["entries"]) == strip(want["entries"])
+    assert (tmp_path / "py" / "posterior.csv").read_text() == \
+        (tmp_path / "out" / "posterior.csv").read_text()
+
+
+def test_bleed_1d_equals_cli(tmp_path):
+    _, want = cli("bleed-1d", "--case", "Case-1", "--band-samples", 0, "--quiet",
+                  out=tmp_path)
+    got = sm.bleed_1d("Case-1", "time-dependent", band_samples=0)
+    assert strip(dict(got)) == strip(want)
+    # The consolidation model's calibration point: 2.5 % after 24 h (recorded 2.49995).
+    assert got["bleeding_rate_percent"] == pytest.approx(2.49995, abs=1e-4)
+    kin = read_csv(tmp_path / "bleeding_kinetics.csv")
+    series = got.series["kinetics"]
+    assert list(series) == ["time_h", "bleeding_percent"]
+    for k in series:
+        assert series[k] == pytest.approx(kin[k], rel=1e-12, abs=1e-12)
+
+
+def test_bleed_1d_is_deterministic():
+    a = sm.bleed_1d("Case-2", "time-dependent", band_samples=4, seed=3)
+    b = sm.bleed_1d("Case-2", "time-dependent", band_samples=4, seed=3)
+    assert strip(dict(a)) == strip(dict(b))
+
+
+def test_assess_equals_cli(tmp_path):
+    example = ROOT / "examples" / "mix-assess.toml"
+    _, want = cli("assess", example, "--samples", 200, "--quiet", out=tmp_path)
+    got = sm.assess(example, samples=200)
+    assert strip(dict(got)) == strip(want)
+
+
+def test_flow_equals_cli(tmp_path):
+    args = dict(dim=2, particle_size_mm=4.0, yield_stress_pa=30.0,
+                plastic_viscosity_pa_s=1.0, max_time_s=1.0)
+    flags = []
+    for k, v in {"--dim": 2, "--particle-size": 4, "--yield-stress": 30,
+                 "--plastic-viscosity": 1, "--max-time": 1}.items():
+        flags += [k, v]
+    _, want = cli("flow", *flags, "--quiet", "--threads", 1, out=tmp_path)
+    seen = []
+    got = sm.flow(progress=seen.append, **args)
+    assert strip(dict(got)) == strip(want)
+    assert seen and 0.0 <= seen[-1] <= 1.0
+    ours = got.series["flow"]
+    theirs = read_csv(tmp_path / "flow_series.csv")
+    assert list(ours) == list(theirs)
+    for k in ours:
+        assert ours[k] == pytest.approx(theirs[k], rel=1e-12, abs=1e-12)
+
+
+def test_flow_releases_the_gil():
+    """A Python thread keeps running while a flow test runs in another."""
+    ticks = []
+    done = threading.Event()
+
+    def run():
+        sm.flow(dim=2, particle_size_mm=4.0, yield_stress_pa=30.0,
+                plastic_viscosity_pa_s=1.0, max_time_s=1.0)
+        done.set()
+
+    t = threading.Thread(target=run)
+    t.start()
+    while not done.is_set():
+        ticks.append(time.perf_counter())
+        time.sleep(0.01)
+    t.join()
+    assert len(ticks) > 10
+
+
+def test_bad_input_raises_the_cli_message(tmp_path):
+    p, _ = cli("emulator", "predict", "--yield-stress", 1000, "--plastic-viscosity", 2,
+               out=tmp_path, expect_ok=False)
+    assert p.returncode == 1
+    assert not (tmp_path / "summary.json").exists()
+    with pytest.raises(sm.SlurryError) as e:
+        sm.emulator_predict(1000.0, 2.0)
+    assert "error: " + str(e.value) == p.stderr.strip()
+
+
+def test_unknown_option_is_an_error():
+    with pytest.raises(sm.SlurryError, match="unknown field `spread_sigma`"):
+        sm.invert(spread_sigma=3)

@@ -188,3 +188,27 @@ def test_bad_input_raises_the_cli_message(tmp_path):
 def test_unknown_option_is_an_error():
     with pytest.raises(sm.SlurryError, match="unknown field `spread_sigma`"):
         sm.invert(spread_sigma=3)
+
+
+@pytest.mark.slow
+def test_reproduce_equals_cli(tmp_path):
+    """The whole study from Python and from the CLI (sharing the forward-run cache, so
+    the second run re-simulates only what is not cached): the same summary and report."""
+    cache = tmp_path / "cache"
+    got = sm.reproduce(tmp_path / "py", cache_dir=cache)
+    _, want = cli("reproduce", "--quiet", "--cache", cache, out=tmp_path / "cli")
+    # Keys that say how the run went on this machine, not what it found.
+    run_keys = {"simulations", "cache_hits", "cache_dir"}
+
+    def clean(v):
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items() if k not in TIMING_KEYS | run_keys}
+        if isinstance(v, list):
+            return [clean(x) for x in v]
+        return v
+
+    assert clean(dict(got)) == clean(want)
+    assert json.loads((tmp_path / "py" / "summary.json").read_text()) == got
+    for f in ["table8.csv", "posterior.csv"]:
+        assert (tmp_path / "py" / f).read_text() == (tmp_path / "cli" / f).read_text()
+    assert (tmp_path / "py" / "report.html").stat().st_size > 100_000

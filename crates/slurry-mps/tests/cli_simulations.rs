@@ -195,20 +195,20 @@ fn flow_case_writes_summary_series_and_frames() {
     // Stopped by --max-time 0.3 s while still spreading.
     assert!(v["stop_time_s"].is_null());
     assert_eq!(v["stopped"], false);
-    assert_at(&v, &["spread_mm"], 348.7861541294947, REPRODUCIBLE);
-    assert_at(&v, &["spread_x_mm"], 347.59624322337737, REPRODUCIBLE);
-    assert_at(&v, &["spread_y_mm"], 349.97606503561207, REPRODUCIBLE);
+    assert_at(&v, &["spread_mm"], 361.3687691585121, REPRODUCIBLE);
+    assert_at(&v, &["spread_x_mm"], 364.5031282581643, REPRODUCIBLE);
+    assert_at(&v, &["spread_y_mm"], 358.2344100588599, REPRODUCIBLE);
     assert_at(
         &v,
         &["spread_equivalent_mm"],
-        268.08921242976277,
+        269.01846725224397,
         REPRODUCIBLE,
     );
-    assert_at(&v, &["center_height_mm"], 4.898603000484286, REPRODUCIBLE);
+    assert_at(&v, &["center_height_mm"], 4.880716188731791, REPRODUCIBLE);
     assert_at(
         &v,
         &["max_front_shear_rate_per_s"],
-        186.4017754304193,
+        176.7325521148511,
         REPRODUCIBLE,
     );
     assert_at(
@@ -358,23 +358,23 @@ fn small_inversion_matches_the_spread_and_caches_its_runs() {
     assert_at(
         inv,
         &["spread_simulated_mm"],
-        229.4487577613141,
+        232.75294097924365,
         REPRODUCIBLE,
     );
     assert_at(inv, &["spread_simulated_mm"], 230.0, 0.03);
-    assert_at(inv, &["yield_stress_pa"], 31.4, REPRODUCIBLE);
+    assert_at(inv, &["yield_stress_pa"], 24.79, REPRODUCIBLE);
     assert_eq!(inv["plastic_viscosity_pa_s"].as_f64(), Some(0.3));
     assert_eq!(inv["viscosity_status"], "no target");
     // The forward run at the result stops (3-D, 7.5 mm: before the end time).
     assert_at(
         inv,
         &["stop_time_simulated_s"],
-        0.2405555496700593,
+        0.21567049280763936,
         REPRODUCIBLE,
     );
     assert_eq!(inv["paper_table8_yield_stress_pa"].as_f64(), Some(1.8));
     let sims = s1["simulations"].as_u64().unwrap();
-    assert_eq!(sims, 3);
+    assert_eq!(sims, 2);
     for name in [
         "forward_runs.csv",
         "table8.csv",

@@ -205,11 +205,15 @@ fn shell_ring<const D: usize>(r: f64, lat: &Lattice) -> Vec<[f64; 2]> {
 }
 
 /// Cylinder shell: rings (3-D) or two walls (2-D), all wall particles of body
-/// [`CYLINDER`], two layers taller than the fluid.
+/// [`CYLINDER`], two layers taller than the fluid. A particle's wall distance is its depth
+/// below the nearest face the slurry can touch: the inner face, and once the cylinder is
+/// lifted also the outer face and the bottom rim (slurry flows out under the rim).
 fn push_cylinder_shell<const D: usize>(cfg: &FlowTestConfig, lat: &Lattice, p: &mut Particles<D>) {
     let l0 = lat.l0;
     let n_zc = lat.fluid_layers() + 2;
-    for m in 0..cfg.cylinder_layers {
+    let layers = cfg.cylinder_layers;
+    for m in 0..layers {
+        let depth_faces = m.min(layers - 1 - m);
         let r = lat.radius + (m as f64 + 0.5) * l0;
         for c in &shell_ring::<D>(r, lat) {
             for kz in 0..n_zc {
@@ -221,7 +225,7 @@ fn push_cylinder_shell<const D: usize>(cfg: &FlowTestConfig, lat: &Lattice, p: &
                 x[D - 1] = lat.site(kz);
                 let s = p.push(x, Kind::Wall, lat.rho);
                 p.body[s] = CYLINDER;
-                p.wall_distance[s] = (m as f64 + 0.5) * l0;
+                p.wall_distance[s] = ((depth_faces as i64).min(kz) as f64 + 0.5) * l0;
             }
         }
     }

@@ -212,3 +212,25 @@ def test_reproduce_equals_cli(tmp_path):
     for f in ["table8.csv", "posterior.csv"]:
         assert (tmp_path / "py" / f).read_text() == (tmp_path / "cli" / f).read_text()
     assert (tmp_path / "py" / "report.html").stat().st_size > 100_000
+
+
+def test_flow_is_the_same_on_one_thread():
+    """Determinism as in Rust: a flow test on one worker thread (set_threads(1), in a fresh
+    interpreter) equals the same test on all cores."""
+    import sys
+
+    args = dict(dim=2, particle_size_mm=4.0, yield_stress_pa=30.0,
+                plastic_viscosity_pa_s=1.0, max_time_s=1.0)
+    code = ("import json, slurry_mps as sm; sm.set_threads(1); "
+            f"r = sm.flow(**{args!r}); print(json.dumps([r, r.series]))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    one_summary, one_series = json.loads(p.stdout)
+    many = sm.flow(**args)
+    assert strip(one_summary) == strip(dict(many))
+    assert one_series == many.series
+
+
+def test_set_threads_rejects_zero():
+    with pytest.raises(sm.SlurryError, match="threads must be >= 1"):
+        sm.set_threads(0)

@@ -198,7 +198,7 @@ def test_reproduce_equals_cli(tmp_path):
     got = sm.reproduce(tmp_path / "py", cache_dir=cache)
     _, want = cli("reproduce", "--quiet", "--cache", cache, out=tmp_path / "cli")
     # Keys that say how the run went on this machine, not what it found.
-    run_keys = {"simulations", "cache_hits", "cache_dir"}
+    run_keys = {"simulations", "cache_hits", "cache_dir", "cached"}
 
     def clean(v):
         if isinstance(v, dict):

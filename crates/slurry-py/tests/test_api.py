@@ -234,3 +234,19 @@ def test_flow_is_the_same_on_one_thread():
 def test_set_threads_rejects_zero():
     with pytest.raises(sm.SlurryError, match="threads must be >= 1"):
         sm.set_threads(0)
+
+
+def test_invert_user_density_equals_cli(tmp_path):
+    """A user's mix at its own density: the records' density_kg_m3 as in `--data`; by
+    similarity τy scales with ρ at equal spread (recorded: 1500/1191 of the 1191 value)."""
+    f = tmp_path / "mine.csv"
+    f.write_text("case,age_min,spread_mm,density_kg_m3\nmine,0,245,1500\n")
+    _, want = cli("invert", "--data", f, "--quiet", out=tmp_path / "out")
+    got = sm.invert([{"case": "mine", "age_min": 0, "spread_mm": 245, "density_kg_m3": 1500}])
+    assert strip(got["entries"]) == strip(want["entries"])
+    base = sm.invert([{"case": "mine", "age_min": 0, "spread_mm": 245}])
+    e, b = got["entries"][0], base["entries"][0]
+    assert e["density_kg_m3"] == 1500.0 and b["density_kg_m3"] == 1191.0
+    assert e["yield_stress_pa"] == pytest.approx(b["yield_stress_pa"] * 1500 / 1191, rel=1e-9)
+    with pytest.raises(sm.SlurryError, match="outside the emulator's validated range"):
+        sm.invert([{"case": "mine", "age_min": 0, "spread_mm": 245, "density_kg_m3": 2900}])

@@ -392,6 +392,9 @@ pub struct Target {
     pub spread_m: f64,
     /// Measured stoppage time (s); None: η is not fitted (kept at its initial value).
     pub stop_time_s: Option<f64>,
+    /// Slurry density (kg/m³); None: the paper case's mix design, else 1191 (Table 2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density_kg_m3: Option<f64>,
 }
 
 /// Tolerances, bounds and scatter of the inversion.
@@ -1282,6 +1285,7 @@ mod tests {
             age_min: 0.0,
             spread_m: spread_mm * 1e-3,
             stop_time_s: stop,
+            density_kg_m3: None,
         }
     }
 

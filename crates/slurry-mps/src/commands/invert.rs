@@ -22,8 +22,9 @@ pub struct InvertArgs {
     /// Paper case (Case-1, Case-2) or all; ignored with --data.
     #[arg(long, value_name = "NAME", default_value = "all")]
     case: String,
-    /// CSV of measurements with header `case,age_min,spread_mm,stop_time_s` (the stop
-    /// time column and its values are optional). Default: the paper's measured spreads
+    /// CSV of measurements with header `case,age_min,spread_mm,stop_time_s,density_kg_m3`
+    /// (the stop time and density columns and their values are optional; density: kg/m³,
+    /// default the paper case's, else 1191). Default: the paper's measured spreads
     /// (Case-1 0/60 min, Case-2 0/50/60 min) with the stoppage time 0.35 s (Table 5).
     #[arg(long, value_name = "CSV")]
     data: Option<PathBuf>,

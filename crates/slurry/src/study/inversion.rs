@@ -175,6 +175,18 @@ pub fn case_config(case: &str) -> FlowTestConfig {
     }
 }
 
+impl Target {
+    /// The flow-test configuration of this target: [`case_config`] of its case, at its
+    /// density where the measurements give one.
+    pub fn flow_config(&self) -> FlowTestConfig {
+        let mut cfg = case_config(&self.case);
+        if let Some(d) = self.density_kg_m3 {
+            cfg.density_kg_m3 = d;
+        }
+        cfg
+    }
+}
+
 /// Counts the forward simulations of a study (across its stages) and reports each one
 /// through the progress callback, at the stage's current fraction.
 pub struct SimulationCounter<'a> {
@@ -245,7 +257,7 @@ impl FlowModel for Counted<'_> {
 
 /// Invert one target of the batch.
 fn invert_one(t: &Target, b: &Batch, counter: &SimulationCounter) -> Outcome {
-    let cfg = case_config(&t.case);
+    let cfg = t.flow_config();
     let fine = Counted {
         inner: MpsFlowModel::new(cfg.clone(), b.l0_m)?,
         counter,

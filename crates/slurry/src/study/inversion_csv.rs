@@ -110,6 +110,7 @@ mod tests {
                 age_min: 30.0,
                 spread_m: 0.2,
                 stop_time_s: Some(0.35),
+                density_kg_m3: None,
             },
             outcome: Err(crate::inverse::InverseError::Input("said \"no\"".into())),
         }];

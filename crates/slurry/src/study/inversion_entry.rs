@@ -167,6 +167,7 @@ mod tests {
                 age_min: 50.0,
                 spread_m: 0.18,
                 stop_time_s: None,
+                density_kg_m3: None,
             },
             outcome: Err(InverseError::Input("boom".into())),
         };

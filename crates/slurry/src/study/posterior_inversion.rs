@@ -3,7 +3,6 @@
 //! 90 % credible intervals, whether η is identified, and Table 8 run forward on the
 //! emulator beside the measured spreads (issue 16).
 
-use super::inversion::case_config;
 use crate::emulator::design::ParameterBox;
 use crate::emulator::model::{AtDensity, Emulator, EmulatorPrediction};
 use crate::emulator::posterior::{posterior, Measurement, Posterior, PosteriorOptions};
@@ -204,7 +203,7 @@ fn box_at(emulator: &Emulator, density: f64) -> ParameterBox {
 }
 
 fn entry(t: &Target, emulator: &Emulator, opts: &PosteriorInversionOptions) -> PosteriorEntry {
-    let density = case_config(&t.case).density_kg_m3;
+    let density = t.flow_config().density_kg_m3;
     let stop = t.stop_time_s.filter(|_| !opts.spread_only);
     let m = Measurement {
         spread_m: t.spread_m,

@@ -1,5 +1,6 @@
 //! Targets of the inverse analysis: the paper's measured spreads, or a measurement CSV.
 
+use crate::emulator::model::DENSITY_RANGE_KG_M3;
 use crate::inverse::Target;
 use crate::mix::{paper_case, MixError};
 use crate::paper::paper;
@@ -24,10 +25,10 @@ pub struct Targets {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TargetError {
     /// The file has no header line.
-    #[error("line 1: empty file: expected the header case,age_min,spread_mm[,stop_time_s]")]
+    #[error("line 1: empty file: expected the header case,age_min,spread_mm[,stop_time_s,density_kg_m3]")]
     Empty,
     /// The header misses a required column.
-    #[error("line {line}: missing column(s) {missing} in the header '{header}' (expected case,age_min,spread_mm[,stop_time_s])")]
+    #[error("line {line}: missing column(s) {missing} in the header '{header}' (expected case,age_min,spread_mm[,stop_time_s,density_kg_m3])")]
     MissingColumns {
         /// Line of the header.
         line: usize,
@@ -38,7 +39,7 @@ pub enum TargetError {
     },
     /// The header names a column that is not allowed.
     #[error(
-        "line {line}: unknown column '{column}' (allowed: case, age_min, spread_mm, stop_time_s)"
+        "line {line}: unknown column '{column}' (allowed: case, age_min, spread_mm, stop_time_s, density_kg_m3)"
     )]
     UnknownColumn {
         /// Line of the header.
@@ -69,6 +70,15 @@ fn row_err(line: usize, message: impl Into<String>) -> TargetError {
     }
 }
 
+/// The columns a measurement CSV may have (the first three are required).
+const COLUMNS: [&str; 5] = [
+    "case",
+    "age_min",
+    "spread_mm",
+    "stop_time_s",
+    "density_kg_m3",
+];
+
 /// Column positions of a measurement CSV.
 struct Columns {
     n: usize,
@@ -77,6 +87,7 @@ struct Columns {
     age: usize,
     spread: usize,
     stop: Option<usize>,
+    density: Option<usize>,
 }
 
 impl Columns {
@@ -94,10 +105,7 @@ impl Columns {
                 header: header.to_string(),
             });
         }
-        if let Some(c) = cols
-            .iter()
-            .find(|c| !["case", "age_min", "spread_mm", "stop_time_s"].contains(&c.as_str()))
-        {
+        if let Some(c) = cols.iter().find(|c| !COLUMNS.contains(&c.as_str())) {
             return Err(TargetError::UnknownColumn {
                 line,
                 column: c.clone(),
@@ -110,6 +118,7 @@ impl Columns {
             age: find("age_min").unwrap_or(0),
             spread: find("spread_mm").unwrap_or(0),
             stop: find("stop_time_s"),
+            density: find("density_kg_m3"),
         })
     }
 }
@@ -163,15 +172,33 @@ fn parse_row(n: usize, l: &str, c: &Columns, cylinder_mm: f64) -> Result<Target,
         }
         _ => None,
     };
+    let density = match c.density {
+        Some(i) if !f[i].is_empty() => {
+            let d = num(i, "density_kg_m3")?;
+            let (lo, hi) = DENSITY_RANGE_KG_M3;
+            if !(lo..=hi).contains(&d) {
+                return Err(row_err(
+                    n,
+                    format!(
+                        "density_kg_m3 = {d} is outside the emulator's validated range \
+                         {lo}–{hi} kg/m³"
+                    ),
+                ));
+            }
+            Some(d)
+        }
+        _ => None,
+    };
     Ok(Target {
         case,
         age_min: age,
         spread_m: spread * 1e-3,
         stop_time_s: stop,
+        density_kg_m3: density,
     })
 }
 
-/// Parse a measurement CSV (`case,age_min,spread_mm[,stop_time_s]`, any column order,
+/// Parse a measurement CSV (`case,age_min,spread_mm[,stop_time_s,density_kg_m3]`, any column order,
 /// blank lines and `#` comments skipped). `cylinder_mm` is the smallest possible spread;
 /// ages must increase within a case. Errors name the line.
 pub fn parse_targets(text: &str, cylinder_mm: f64) -> Result<Vec<Target>, TargetError> {
@@ -227,6 +254,7 @@ pub fn paper_targets(case: &str) -> Result<Targets, MixError> {
                 age_min: m.age_min,
                 spread_m: m.spread_mm * 1e-3,
                 stop_time_s: Some(PAPER_STOP_TIME_S),
+                density_kg_m3: None,
             });
         }
     }
@@ -266,6 +294,28 @@ mod tests {
         // Any column order.
         let t = parse_targets("spread_mm,case,age_min\n200,A,5\n", 80.0).unwrap();
         assert_eq!((t[0].case.as_str(), t[0].age_min), ("A", 5.0));
+    }
+
+    #[test]
+    fn csv_density_column_sets_the_flow_density() {
+        let t = parse_targets(
+            "case,age_min,spread_mm,density_kg_m3\nmine,0,245,1500\nmine,60,215,\n",
+            80.0,
+        )
+        .unwrap();
+        assert_eq!(t[0].density_kg_m3, Some(1500.0));
+        assert_eq!(t[0].flow_config().density_kg_m3, 1500.0);
+        // An empty cell: the case's density (1191 for a case not in the paper).
+        assert_eq!(t[1].density_kg_m3, None);
+        assert_eq!(t[1].flow_config().density_kg_m3, 1191.0);
+        let e = parse_targets("case,age_min,spread_mm,density_kg_m3\nA,0,245,2900\n", 80.0)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "line 2: density_kg_m3 = 2900 is outside the emulator's validated range \
+             1000–2000 kg/m³"
+        );
     }
 
     #[test]

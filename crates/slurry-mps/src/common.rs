@@ -5,6 +5,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 pub use mps_core::run_summary::{RunSummary, TimeSplit, WithRun};
 use mps_core::runner::{run as run_sim, Probe, RunOptions, RunStats};
+use mps_core::step_info::StepInfo;
 use mps_core::Simulation;
 use serde::de::DeserializeOwned;
 pub use slurry_report::write_summary;
@@ -180,7 +181,15 @@ pub fn drive<const D: usize>(
 ) -> Result<RunStats> {
     let ro = opts.run_options()?;
     let pb = progress(opts.quiet, label);
-    let stats = run_sim(sim, probe, &ro, &mut |f, info| {
+    let stats = run_sim(sim, probe, &ro, &mut step_callback(&pb))?;
+    pb.finish_and_clear();
+    Ok(stats)
+}
+
+/// A runner step callback that drives `pb`: the probe's progress, and every 20 steps the
+/// step, time and pressure iterations.
+pub fn step_callback(pb: &ProgressBar) -> impl FnMut(f64, &StepInfo) + '_ {
+    move |f, info| {
         pb.set_position((f * 1000.0) as u64);
         if info.step % 20 == 0 {
             pb.set_message(format!(
@@ -188,9 +197,7 @@ pub fn drive<const D: usize>(
                 info.step, info.time_s, info.ppe_iterations
             ));
         }
-    })?;
-    pb.finish_and_clear();
-    Ok(stats)
+    }
 }
 
 /// A study progress callback that drives `pb` (position in per mille of the bar's 1000).

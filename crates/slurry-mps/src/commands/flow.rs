@@ -1,7 +1,7 @@
 //! `slurry-mps flow`: the JHS A 313 cylinder flow test of a slurry
 //! (`slurry::study::flow_run`); this file drives the progress bar and writes its files.
 
-use crate::common::{load_config, progress, write_csv, write_summary, SimOpts};
+use crate::common::{load_config, progress, step_callback, write_csv, write_summary, SimOpts};
 use anyhow::Result;
 use clap::Args;
 use slurry::flow_test::{FlowProbe, FlowTestConfig};
@@ -27,15 +27,7 @@ pub fn run(a: FlowArgs) -> Result<()> {
     }
     let ro = opts.run_options()?;
     let pb = progress(opts.quiet, &format!("flow {}D", a.flow.dim));
-    let r = flow_run(&a.flow, cfg.case, solver, &ro, &mut |f, info| {
-        pb.set_position((f * 1000.0) as u64);
-        if info.step % 20 == 0 {
-            pb.set_message(format!(
-                "step {} t={:.4}s ppe {} it",
-                info.step, info.time_s, info.ppe_iterations
-            ));
-        }
-    })?;
+    let r = flow_run(&a.flow, cfg.case, solver, &ro, &mut step_callback(&pb))?;
     pb.finish_and_clear();
     let out = opts.out_dir();
     write_csv(out, "flow_series.csv", &FlowProbe::CSV_HEADER, &r.series)?;

@@ -55,6 +55,8 @@ pub struct RunSummary {
     pub steps: u64,
     /// Wall time of this invocation (s).
     pub wall_time_s: f64,
+    /// Steps of this invocation that rebuilt the neighbour list (the others reused it).
+    pub neighbour_list_builds: u64,
     /// Mean pressure (PPE) iterations per step.
     pub ppe_iterations_mean: f64,
     /// Mean viscous iterations per step (summed over components).
@@ -73,6 +75,7 @@ impl RunSummary {
             particles,
             steps: sim_steps,
             wall_time_s: stats.wall_time_s,
+            neighbour_list_builds: stats.list_builds,
             ppe_iterations_mean: stats.ppe_iterations_mean,
             viscous_iterations_mean: stats.viscous_iterations_mean,
             particle_steps_per_s: particles as f64 * stats.steps as f64

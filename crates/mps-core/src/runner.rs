@@ -59,6 +59,8 @@ pub struct RunStats {
     pub wall_time_s: f64,
     /// Summed phase timings.
     pub timings: StepTimings,
+    /// Steps of this invocation that rebuilt the neighbour list.
+    pub list_builds: u64,
     /// Mean PPE iterations per step.
     pub ppe_iterations_mean: f64,
     /// Mean viscous iterations per step (summed over components).
@@ -253,6 +255,7 @@ pub fn run<const D: usize>(
         };
         stats.steps += 1;
         stats.timings.add(&info.timings);
+        stats.list_builds += info.list_rebuilt as u64;
         ppe_it += info.ppe_iterations as u64;
         visc_it += info.viscous_iterations as u64;
         out.monitors.push(info.csv_row());

@@ -44,15 +44,18 @@ pub struct Simulation<const D: usize> {
     /// Steps taken.
     pub(crate) step: u64,
     pub(crate) gravity: Vector<D>,
-    pub(crate) work: StepWorkspace,
+    pub(crate) work: StepWorkspace<D>,
 }
 
 /// Storage kept from step to step (neighbour lists; one matrix and CG vectors, used by the
 /// viscous step and then the PPE) so that a step allocates, and page-faults, nothing for
 /// them once the sizes have settled. Not part of the state: results do not depend on it (bit-identical).
 #[derive(Clone, Debug, Default)]
-pub(crate) struct StepWorkspace {
+pub(crate) struct StepWorkspace<const D: usize> {
     pub(crate) neighbours: NeighbourList,
+    /// Where the particles were when `neighbours` was built (empty: no valid list). The
+    /// list is reused while every particle stays within the Verlet margin of its anchor.
+    pub(crate) anchor: Vec<Vector<D>>,
     /// The pairs within the operators' radius at the positions of the current stage
     /// (xⁿ, then x*), filtered from `neighbours` ([`Stencil::tightened`]).
     pub(crate) pairs: NeighbourList,
@@ -163,6 +166,8 @@ impl<const D: usize> Simulation<D> {
     /// phase changes). Slots, kinds and wall bodies must stay consistent with the walls
     /// the simulation was built with.
     pub fn particles_mut(&mut self) -> &mut Particles<D> {
+        // The caller may move or swap particles: the next step rebuilds the list.
+        self.work.anchor.clear();
         &mut self.particles
     }
 

@@ -58,6 +58,8 @@ pub struct StepInfo {
     pub max_speed_m_s: f64,
     /// Number of free-surface particles.
     pub surface_particles: usize,
+    /// Whether this step rebuilt the neighbour list (else it reused the last one).
+    pub list_rebuilt: bool,
     /// Phase timings.
     pub timings: StepTimings,
 }

@@ -79,19 +79,19 @@ fn hydrostatic_and_poiseuille_values() {
     assert_at(
         &v,
         &["pressure_error_percent"],
-        1.4685791545886095,
+        1.4686049613294634,
         REPRODUCIBLE,
     );
     assert_at(
         &v,
         &["wall_pressure_error_percent"],
-        0.5718066232847979,
+        0.5717827343315812,
         REPRODUCIBLE,
     );
     assert_at(
         &v,
         &["kinetic_energy_final_j"],
-        0.0767291970667191,
+        0.07672953531212112,
         REPRODUCIBLE,
     );
     let d = tmp("pois");

@@ -2,8 +2,9 @@
 //! `stepForward`). One step from (xⁿ, uⁿ):
 //! 1. Δt from the Courant number (no viscous limit: viscosity is implicit,
 //!    [`Simulation::next_dt`]);
-//! 2. `neighbours`: grid and list at xⁿ with a skin (particles reordered by cell every
-//!    `reorder_interval` steps);
+//! 2. `neighbours`: grid and list with a skin, rebuilt at xⁿ once a particle has moved
+//!    more than the Verlet margin since the last build, else reused (particles reordered
+//!    by cell every `reorder_interval` steps);
 //! 3. `wall_motion`: wall particles take their prescribed velocity at mid-step;
 //! 4. `viscosity`: velocity gradient → shear rate → viscosity μ_i at xⁿ;
 //! 5. `predictor`: implicit viscous step with body force → u* ([`crate::viscous`]);
@@ -29,7 +30,7 @@ pub use commit::kinetic;
 use crate::error::SimError;
 use crate::operators::Stencil;
 use crate::ppe::PpeInfo;
-use crate::solver::{Simulation, SKIN};
+use crate::solver::Simulation;
 use crate::step_info::{StepInfo, StepTimings};
 use crate::vecn::Vector;
 use crate::viscous::ViscousInfo;
@@ -46,6 +47,7 @@ struct NextState<const D: usize> {
     free_surface: Vec<bool>,
     ppe: PpeInfo,
     viscous: ViscousInfo,
+    list_rebuilt: bool,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -71,7 +73,7 @@ impl<const D: usize> Simulation<D> {
         let next = self.advance(dt, &mut work, &mut tm);
         self.work = work;
         let next = next?;
-        let (ppe, visc) = (next.ppe, next.viscous);
+        let (ppe, visc, list_rebuilt) = (next.ppe, next.viscous, next.list_rebuilt);
         let surface_particles = next.free_surface.iter().filter(|&&s| s).count();
         self.commit(next, dt);
         self.check()?;
@@ -89,6 +91,7 @@ impl<const D: usize> Simulation<D> {
             kinetic_energy_j: ke,
             max_speed_m_s: vmax,
             surface_particles,
+            list_rebuilt,
             timings: tm,
         })
     }
@@ -97,14 +100,14 @@ impl<const D: usize> Simulation<D> {
     fn advance(
         &mut self,
         dt: f64,
-        work: &mut crate::solver::StepWorkspace,
+        work: &mut crate::solver::StepWorkspace<D>,
         tm: &mut StepTimings,
     ) -> Result<NextState<D>, SimError> {
         let t = Instant::now();
         // Every operator pass at xⁿ and at x* visits the pairs within re: found once per
         // stage (at xⁿ with the list) instead of once per pass among the skin candidates.
         let re = self.consts.re_nd.max(self.consts.re_lap);
-        self.neighbours(&mut work.neighbours, &mut work.pairs, re);
+        let list_rebuilt = self.neighbours(work, re, dt);
         tm.neighbour_s = t.elapsed().as_secs_f64();
         self.move_walls(dt);
         let skin_st = Stencil {
@@ -112,7 +115,7 @@ impl<const D: usize> Simulation<D> {
             nl: &work.neighbours,
             domain: &self.domain,
             consts: &self.consts,
-            skin: SKIN * self.consts.l0,
+            skin: self.list_reach(),
         };
         let st = Stencil {
             nl: &work.pairs,
@@ -143,6 +146,7 @@ impl<const D: usize> Simulation<D> {
             free_surface: proj.free_surface,
             ppe: proj.info,
             viscous: pred.info,
+            list_rebuilt,
         })
     }
 }

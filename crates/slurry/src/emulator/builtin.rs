@@ -6,10 +6,10 @@ use super::model::{Emulator, EmulatorError};
 use super::store::{DesignStore, StoreError};
 
 /// Where the built-in design lives in the repository.
-pub const BUILTIN_SOURCE: &str = "data/emulator/flow-4mm (provisional 4 mm design)";
+pub const BUILTIN_SOURCE: &str = "data/emulator/flow-2mm/merged (2 mm design)";
 
-const DESIGN_TOML: &str = include_str!("../../../../data/emulator/flow-4mm/design.toml");
-const RUNS_CSV: &str = include_str!("../../../../data/emulator/flow-4mm/runs.csv");
+const DESIGN_TOML: &str = include_str!("../../../../data/emulator/flow-2mm/merged/design.toml");
+const RUNS_CSV: &str = include_str!("../../../../data/emulator/flow-2mm/merged/runs.csv");
 
 /// Errors of the built-in emulator.
 #[derive(Debug, thiserror::Error)]

@@ -885,6 +885,19 @@ fn invert_on_the_emulator_is_a_posterior_with_yield_stress_rising_with_age() {
     for a in v["ageing"].as_array().unwrap() {
         assert_eq!(a["yield_stress_rises_where_spread_falls"], true, "{a}");
     }
+    // The analytic reference beside the 0 min median: Roussel–Coussot gives 12.2 Pa for
+    // 245 mm at this density (issue 16; 1188.5 kg/m³ from Case-1's mix design).
+    let c1 = &entries[0];
+    assert_eq!(
+        (c1["case"].as_str(), c1["age_min"].as_f64()),
+        (Some("Case-1"), Some(0.0))
+    );
+    assert_at(
+        c1,
+        &["roussel_coussot_yield_stress_pa"],
+        12.172967347547738,
+        1e-9,
+    );
     assert!(d.join("posterior.csv").exists());
     assert!(d.join("figures/fig13_yield_stress_vs_age.png").exists());
     assert!(d.join("figures/posterior_case-1_0min.png").exists());

@@ -347,6 +347,26 @@ fn posterior_section(
                 .join(", ")
         ));
     }
+    for e in p.entries.iter().filter(|e| e.age_min == 0.0) {
+        if let Some(ty) = e.yield_stress_pa {
+            let rc = e.roussel_coussot_yield_stress_pa;
+            rep.note(format!(
+                "{} 0 min: the median τy {} Pa against {} Pa of the Roussel–Coussot thin-layer \
+                 arrest for the measured {} mm at {} kg/m³ ({:+.0} %). The arrested spread goes \
+                 as τy^(−1/5), so this is the model's deposit arresting {:+.1} % wider than the \
+                 thin-layer one at the posterior's η: the design runs scatter about it by a few \
+                 percent, wider at low η (the inertia of the collapse), narrower at high η (still \
+                 creeping when the arrest rule reads it); docs/emulator.md has the runs.",
+                e.case,
+                f2(ty),
+                f2(rc),
+                e.spread_measured_mm,
+                e.density_kg_m3.round(),
+                100.0 * (ty / rc - 1.0),
+                100.0 * ((ty / rc).powf(0.2) - 1.0),
+            ));
+        }
+    }
     for e in &p.entries {
         if let Some(t8) = &e.table8 {
             rep.note(format!(

@@ -64,7 +64,7 @@ impl<const D: usize> Simulation<D> {
             .map(|((x, a), u)| (norm2(&self.domain.delta(x, a)), norm2(u)))
             .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
         let step_move = (speed2.sqrt() + norm(&self.gravity) * dt) * dt;
-        // NaN (a blown-up state) compares false: rebuild, and let the commit report it.
+        // `max` passes over a NaN (a blown-up particle); the commit's check reports it.
         2.0 * moved2.sqrt() + 2.0 * step_move <= reach
     }
 

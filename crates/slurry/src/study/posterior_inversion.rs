@@ -6,7 +6,7 @@
 use crate::emulator::design::ParameterBox;
 use crate::emulator::model::{AtDensity, Emulator, EmulatorPrediction};
 use crate::emulator::posterior::{posterior, Measurement, Posterior, PosteriorOptions};
-use crate::inverse::Target;
+use crate::inverse::{roussel_coussot_yield_stress_pa, Target};
 use crate::paper::paper;
 use serde::Serialize;
 
@@ -108,6 +108,9 @@ pub struct PosteriorEntry {
     pub error: Option<String>,
     /// Table 8 run forward on the emulator.
     pub table8: Option<Table8Forward>,
+    /// The yield stress of the Roussel–Coussot (2005) thin-layer arrest at the measured
+    /// spread, sample volume and density (Pa): the analytic reference beside the median.
+    pub roussel_coussot_yield_stress_pa: f64,
 }
 
 /// Whether τy rises with age where the spread falls, per case.
@@ -203,7 +206,8 @@ fn box_at(emulator: &Emulator, density: f64) -> ParameterBox {
 }
 
 fn entry(t: &Target, emulator: &Emulator, opts: &PosteriorInversionOptions) -> PosteriorEntry {
-    let density = t.flow_config().density_kg_m3;
+    let flow = t.flow_config();
+    let density = flow.density_kg_m3;
     let stop = t.stop_time_s.filter(|_| !opts.spread_only);
     let m = Measurement {
         spread_m: t.spread_m,
@@ -252,6 +256,12 @@ fn entry(t: &Target, emulator: &Emulator, opts: &PosteriorInversionOptions) -> P
         stop_time_at_median_s: ok.and_then(|p| p.at_median.stop_time_s),
         error: post.as_ref().err().cloned(),
         table8: table8_forward(t, emulator, density),
+        roussel_coussot_yield_stress_pa: roussel_coussot_yield_stress_pa(
+            density,
+            flow.gravity_m_s2,
+            flow.sample_volume_m3(),
+            t.spread_m,
+        ),
         posterior: post,
     }
 }

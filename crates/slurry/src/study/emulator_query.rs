@@ -165,11 +165,11 @@ mod tests {
         // The values of the CLI test `emulator_predict_is_similar_in_density_…`.
         let s = emulator_predict(&e, &source, (20.0, 1.0, 1191.0)).unwrap();
         assert!(
-            (s.spread_mm / 233.54812608607983 - 1.0).abs() < 1e-9,
+            (s.spread_mm / 233.61353278898758 - 1.0).abs() < 1e-9,
             "{}",
             s.spread_mm
         );
-        assert!((s.stop_time_s / 0.26105771638373343 - 1.0).abs() < 1e-9);
+        assert!((s.stop_time_s / 0.2611278624391525 - 1.0).abs() < 1e-9);
         let err = emulator_predict(&e, &source, (1000.0, 1.0, 1191.0)).unwrap_err();
         assert!(
             err.to_string().contains("outside the emulator's range"),
@@ -180,7 +180,7 @@ mod tests {
             .to_string()
             .starts_with("reading the design /nonexistent-design"));
         let loo = emulator_loo(&e, &source);
-        // The 2 mm design: 46 of its 48 points run so far (docs/emulator.md).
-        assert_eq!(loo.runs + loo.censored_runs, 46);
+        // The 2 mm design, all 48 points.
+        assert_eq!(loo.runs + loo.censored_runs, 48);
     }
 }

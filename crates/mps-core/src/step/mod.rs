@@ -2,9 +2,9 @@
 //! `stepForward`). One step from (xⁿ, uⁿ):
 //! 1. Δt from the Courant number (no viscous limit: viscosity is implicit,
 //!    [`Simulation::next_dt`]);
-//! 2. `neighbours`: grid and list with a skin, rebuilt at xⁿ once a particle has moved
-//!    more than the Verlet margin since the last build, else reused (particles reordered
-//!    by cell every `reorder_interval` steps);
+//! 2. `neighbours`: grid and list with a skin, rebuilt at xⁿ once a particle could have
+//!    crossed the skin since the last build, else reused (particles reordered by cell
+//!    every `reorder_interval` steps);
 //! 3. `wall_motion`: wall particles take their prescribed velocity at mid-step;
 //! 4. `viscosity`: velocity gradient → shear rate → viscosity μ_i at xⁿ;
 //! 5. `predictor`: implicit viscous step with body force → u* ([`crate::viscous`]);

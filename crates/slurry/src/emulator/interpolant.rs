@@ -24,6 +24,13 @@
 //!   Cholesky factorisation well conditioned (the interpolant reproduces the data to
 //!   about g·|y|); or [`Nugget::Estimated`] within bounds, for noisy data such as MPS
 //!   spreads that move in particle-sized steps.
+//! * **Input warping** w: default [`Warping::None`], the unit-box inputs enter kernel and
+//!   trend as they are; or [`Warping::Kumaraswamy`], each input through the Kumaraswamy
+//!   CDF w(u) = 1 − (1 − u^a)^b with a, b estimated (Snoek et al. 2014, "Input warping
+//!   for Bayesian optimisation of non-stationary functions"). A warp with a < 1 stretches
+//!   the low end of the axis: a stationary kernel in w is one whose length scale is
+//!   shorter there in u. The emulator's spread changes fastest at low η (the inertial
+//!   regime), so it warps (docs/decisions.md, "Emulator input warping").
 //!
 //! ## Fitting ([`Interpolant::fit`])
 //!
@@ -33,9 +40,13 @@
 //! ln L = −½ [(n − m)(1 + ln 2π σ̂²) + ln |R| + ln |Fᵀ R⁻¹ F|],   σ̂² = yᵀ Q y / (n − m),
 //!
 //! with R = C + g I, m the number of trend terms and Q = R⁻¹ − R⁻¹F (FᵀR⁻¹F)⁻¹ FᵀR⁻¹.
-//! The search is deterministic: a fixed log-spaced grid of length scales (× 3 nugget
-//! levels if estimated), then a fixed number of Nelder–Mead iterations in log coordinates
-//! from the best grid point, clamped to the bounds. No randomness, no threads: the same
+//! The search is deterministic: a fixed log-spaced grid of length scales (× about one
+//! nugget level a decade if estimated) without warping, then a fixed number of
+//! Nelder–Mead iterations in log coordinates (ln a, ln b of a warp starting at 0, the
+//! identity) from the best grid point, clamped to the bounds; with warping the simplex
+//! is rebuilt around its best vertex and the iterations repeated
+//! ([`InterpolantOptions::restarts`]), since a simplex of 7 coordinates collapses before
+//! it has crossed the warp's range. No randomness, no threads: the same
 //! input gives bit-identical hyper-parameters and predictions.
 //!
 //! ## Leave-one-out ([`Interpolant::leave_one_out`])
@@ -86,6 +97,8 @@ pub enum Trend {
     /// A plane in the unit-box inputs: β₀ + β₁ u₁ + β₂ u₂ (universal kriging). Default.
     #[default]
     Linear,
+    /// A full quadratic: the plane + β₃ u₁² + β₄ u₁u₂ + β₅ u₂².
+    Quadratic,
 }
 
 impl Trend {
@@ -94,6 +107,7 @@ impl Trend {
         match self {
             Trend::Constant => 1,
             Trend::Linear => 3,
+            Trend::Quadratic => 6,
         }
     }
 
@@ -102,6 +116,7 @@ impl Trend {
         match self {
             Trend::Constant => vec![1.0],
             Trend::Linear => vec![1.0, u[0], u[1]],
+            Trend::Quadratic => vec![1.0, u[0], u[1], u[0] * u[0], u[0] * u[1], u[1] * u[1]],
         }
     }
 }
@@ -128,6 +143,37 @@ impl Default for Nugget {
     }
 }
 
+/// Warping of each unit-box input before kernel and trend.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Warping {
+    /// No warping (a stationary GP in the unit box). Default.
+    #[default]
+    None,
+    /// The Kumaraswamy CDF w(u) = 1 − (1 − u^a)^b on each input, with a and b of each
+    /// estimated by maximum likelihood within [min, max] (dimensionless; a = b = 1 is
+    /// the identity). Outside the unit box the input is first clamped to it.
+    Kumaraswamy {
+        /// Lower bound of a and b (0 < min < 1).
+        min: f64,
+        /// Upper bound of a and b (max > 1).
+        max: f64,
+    },
+}
+
+/// The identity warp: (a, b) = (1, 1) on both inputs.
+pub const IDENTITY_WARP: [[f64; 2]; 2] = [[1.0, 1.0], [1.0, 1.0]];
+
+/// The Kumaraswamy CDF 1 − (1 − u^a)^b of u clamped to [0, 1]; u itself, unclamped, for
+/// the identity (a = b = 1), so that an unwarped interpolant extrapolates with its trend.
+fn kumaraswamy(u: f64, [a, b]: [f64; 2]) -> f64 {
+    if a == 1.0 && b == 1.0 {
+        return u;
+    }
+    let u = u.clamp(0.0, 1.0);
+    1.0 - (1.0 - u.powf(a)).powf(b)
+}
+
 /// The default relative nugget: keeps the kernel matrix of 48 Matérn points well
 /// conditioned (condition number ≤ n / g ≈ 5e9) and perturbs the fit at the 1e-8 level.
 pub const DEFAULT_NUGGET: f64 = 1e-8;
@@ -142,6 +188,8 @@ pub struct InterpolantOptions {
     pub trend: Trend,
     /// Nugget (default fixed at 1e-8 of σ²).
     pub nugget: Nugget,
+    /// Input warping (default none).
+    pub warping: Warping,
     /// Bounds of the length scales in unit-box units (default [0.03, 10]: from a fifth
     /// of the spacing of 48 points to flat across the box, Matérn correlation 0.98
     /// corner to corner; a larger upper bound only worsens the conditioning).
@@ -151,18 +199,24 @@ pub struct InterpolantOptions {
     pub grid: usize,
     /// Nelder–Mead iterations after the grid (default 200).
     pub iterations: usize,
+    /// Nelder–Mead runs with warping, each from a fresh simplex around the previous
+    /// run's best vertex (default 4; without warping there is one run).
+    pub restarts: usize,
 }
 
 impl Default for InterpolantOptions {
-    /// Matérn 5/2, linear trend, nugget 1e-8, ℓ ∈ [0.03, 10], 9 × 9 grid, 200 iterations.
+    /// Matérn 5/2, linear trend, nugget 1e-8, no warping, ℓ ∈ [0.03, 10], 9 × 9 grid,
+    /// 200 iterations (4 runs of them with warping).
     fn default() -> Self {
         Self {
             kernel: Kernel::default(),
             trend: Trend::default(),
             nugget: Nugget::default(),
+            warping: Warping::default(),
             length_scale_bounds: [0.03, 10.0],
             grid: 9,
             iterations: 200,
+            restarts: 4,
         }
     }
 }
@@ -189,6 +243,8 @@ pub struct Hyper {
     pub signal_variance: f64,
     /// Nugget g relative to σ².
     pub nugget: f64,
+    /// Kumaraswamy warp (a, b) of each input ([`IDENTITY_WARP`] if not warped).
+    pub warp: [[f64; 2]; 2],
     /// Trend coefficients β on the standardised outputs and unit-box inputs.
     pub trend_coefficients: Vec<f64>,
     /// Restricted log marginal likelihood of the standardised outputs at these values.
@@ -328,17 +384,23 @@ struct Data {
     ys: Vec<f64>,
 }
 
-/// Kernel, trend, length scales and nugget: what the factorisation depends on.
+/// Kernel, trend, length scales, nugget and warp: what the factorisation depends on.
 #[derive(Clone, Copy, Debug)]
 struct Shape {
     kernel: Kernel,
     trend: Trend,
     ell: [f64; 2],
     nugget: f64,
+    warp: [[f64; 2]; 2],
 }
 
 impl Shape {
-    /// Correlation between unit-box points a and b (no nugget).
+    /// The warped coordinates w(u) of unit-box point u.
+    fn warped(&self, u: [f64; 2]) -> [f64; 2] {
+        [0, 1].map(|d| kumaraswamy(u[d], self.warp[d]))
+    }
+
+    /// Correlation between warped points a and b (no nugget).
     fn corr(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
         let d0 = (a[0] - b[0]) / self.ell[0];
         let d1 = (a[1] - b[1]) / self.ell[1];
@@ -350,7 +412,8 @@ impl Shape {
 #[derive(Clone, Debug)]
 struct Model {
     shape: Shape,
-    u: Vec<[f64; 2]>,
+    /// The training inputs, warped.
+    w_in: Vec<[f64; 2]>,
     /// Cholesky factor L of R = C + g I.
     chol: Cholesky,
     /// Columns of L⁻¹F (m columns of n).
@@ -375,12 +438,13 @@ impl Model {
     /// Factorises the GP of `data` at `shape`.
     fn new(data: &Data, shape: Shape) -> Result<Self, ModelError> {
         let n = data.u.len();
+        let w_in: Vec<[f64; 2]> = data.u.iter().map(|&u| shape.warped(u)).collect();
         let r = Matrix::from_fn(n, |i, j| {
-            shape.corr(data.u[i], data.u[j]) + if i == j { shape.nugget } else { 0.0 }
+            shape.corr(w_in[i], w_in[j]) + if i == j { shape.nugget } else { 0.0 }
         });
         let chol = Cholesky::new(&r).map_err(|e| ModelError::Kernel(e.pivot))?;
         let m = shape.trend.terms();
-        let basis: Vec<Vec<f64>> = data.u.iter().map(|&u| shape.trend.basis(u)).collect();
+        let basis: Vec<Vec<f64>> = w_in.iter().map(|&w| shape.trend.basis(w)).collect();
         let w: Vec<Vec<f64>> = (0..m)
             .map(|k| chol.solve_lower(&basis.iter().map(|f| f[k]).collect::<Vec<_>>()))
             .collect();
@@ -395,7 +459,7 @@ impl Model {
         let alpha = chol.solve_upper(&resid);
         Ok(Self {
             shape,
-            u: data.u.clone(),
+            w_in,
             chol,
             w,
             a_chol,
@@ -407,7 +471,7 @@ impl Model {
 
     /// Restricted log marginal likelihood at signal variance σ² (standardised units).
     fn ln_likelihood(&self, sigma2: f64) -> f64 {
-        let dof = (self.u.len() - self.shape.trend.terms()) as f64;
+        let dof = (self.w_in.len() - self.shape.trend.terms()) as f64;
         -0.5 * (self.yqy / sigma2
             + dof * (sigma2 * std::f64::consts::TAU).ln()
             + self.chol.ln_det()
@@ -416,14 +480,15 @@ impl Model {
 
     /// The profiled σ̂² = yᵀQy / (n − m), floored at 1e-12 (data exactly on the trend).
     fn sigma2_hat(&self) -> f64 {
-        let dof = (self.u.len() - self.shape.trend.terms()) as f64;
+        let dof = (self.w_in.len() - self.shape.trend.terms()) as f64;
         (self.yqy / dof).max(1e-12)
     }
 
     /// Mean and variance (in units of σ², nugget included) at unit-box point u.
     fn predict(&self, u: [f64; 2]) -> (f64, f64) {
-        let k: Vec<f64> = self.u.iter().map(|&ui| self.shape.corr(u, ui)).collect();
-        let f = self.shape.trend.basis(u);
+        let w = self.shape.warped(u);
+        let k: Vec<f64> = self.w_in.iter().map(|&wi| self.shape.corr(w, wi)).collect();
+        let f = self.shape.trend.basis(w);
         let mean = dot(&f, &self.beta) + dot(&k, &self.alpha);
         let v = self.chol.solve_lower(&k);
         let c: Vec<f64> = f
@@ -438,7 +503,7 @@ impl Model {
 
     /// Diagonal of Q = R⁻¹ − R⁻¹F A⁻¹ FᵀR⁻¹.
     fn q_diagonal(&self) -> Vec<f64> {
-        let n = self.u.len();
+        let n = self.w_in.len();
         let r_inv = self.chol.inverse();
         // Rows of B = R⁻¹F = L⁻ᵀ W.
         let b_cols: Vec<Vec<f64>> = self.w.iter().map(|wk| self.chol.solve_upper(wk)).collect();
@@ -478,6 +543,7 @@ impl Interpolant {
             length_scales: shape.ell,
             signal_variance: sigma2,
             nugget: shape.nugget,
+            warp: shape.warp,
             trend_coefficients: model.beta.clone(),
             ln_marginal_likelihood: model.ln_likelihood(sigma2),
         };
@@ -506,6 +572,7 @@ impl Interpolant {
             trend: hyper.trend,
             ell: hyper.length_scales,
             nugget: hyper.nugget,
+            warp: hyper.warp,
         };
         let model = Model::new(&data, shape).map_err(model_error(hyper.trend))?;
         let hyper = Hyper {
@@ -522,7 +589,8 @@ impl Interpolant {
     }
 
     /// Predictive mean and standard deviation at `q` (x units in, y units out). Works
-    /// outside the training box too (the trend extrapolates); refusing such queries is
+    /// outside the training box too (the trend extrapolates; a warped interpolant answers
+    /// with its value on the box's edge, the warp clamping); refusing such queries is
     /// the caller's choice ([`Hyper::x_min`], [`Hyper::x_max`]).
     pub fn predict(&self, q: [f64; 2]) -> Prediction {
         let (mean, var) = self.model.predict(self.hyper.to_unit(q));
@@ -581,6 +649,17 @@ fn check_options(opts: &InterpolantOptions) -> Result<(), InterpolantError> {
     }
     if opts.grid < 2 {
         return bad("grid", opts.grid as f64);
+    }
+    if let Warping::Kumaraswamy { min, max } = opts.warping {
+        if !(min > 0.0 && min < 1.0) {
+            return bad("warping.min", min);
+        }
+        if !(max > 1.0 && max.is_finite()) {
+            return bad("warping.max", max);
+        }
+    }
+    if opts.restarts == 0 {
+        return bad("restarts", 0.0);
     }
     match opts.nugget {
         Nugget::Fixed(g) if !(g > 0.0 && g < 1.0) => bad("nugget", g),
@@ -678,12 +757,15 @@ fn normalise(
     })
 }
 
-/// The search coordinates: (ln ℓ₁, ln ℓ₂) and, if estimated, ln g.
+/// The search coordinates: (ln ℓ₁, ln ℓ₂), then ln g if estimated, then
+/// (ln a₁, ln b₁, ln a₂, ln b₂) if warped.
 struct Search {
     kernel: Kernel,
     trend: Trend,
     ln_ell: [f64; 2],
     ln_nugget: [f64; 2],
+    /// Bounds of ln a and ln b; None without warping.
+    ln_warp: Option<[f64; 2]>,
 }
 
 impl Search {
@@ -693,12 +775,35 @@ impl Search {
             Nugget::Fixed(g) => (g, g),
             Nugget::Estimated { min, max } => (min, max),
         };
+        let ln_warp = match opts.warping {
+            Warping::None => None,
+            Warping::Kumaraswamy { min, max } => Some([min.ln(), max.ln()]),
+        };
         Self {
             kernel: opts.kernel,
             trend: opts.trend,
             ln_ell: [lo.ln(), hi.ln()],
             ln_nugget: [gmin.ln(), gmax.ln()],
+            ln_warp,
         }
+    }
+
+    /// The search point of ln ℓ and ln g (dropped if the nugget is fixed), unwarped
+    /// (ln a = ln b = 0, the identity) if warping: the grid is searched unwarped.
+    fn point(&self, ln_ell: [f64; 2], ln_g: f64) -> Vec<f64> {
+        let mut z = ln_ell.to_vec();
+        if self.estimates_nugget() {
+            z.push(ln_g);
+        }
+        if self.ln_warp.is_some() {
+            z.extend([0.0; 4]);
+        }
+        z
+    }
+
+    /// Index of the first warp coordinate in z.
+    fn warp_at(&self) -> usize {
+        2 + usize::from(self.estimates_nugget())
     }
 
     /// Grid levels of an estimated nugget: about one per decade, at least 3.
@@ -719,11 +824,19 @@ impl Search {
         } else {
             self.ln_nugget[0].exp()
         };
+        let warp = match self.ln_warp {
+            None => IDENTITY_WARP,
+            Some(b) => {
+                let k = self.warp_at();
+                [0, 1].map(|d| [clamp(z[k + 2 * d], b), clamp(z[k + 2 * d + 1], b)])
+            }
+        };
         Shape {
             kernel: self.kernel,
             trend: self.trend,
             ell: [clamp(z[0], self.ln_ell), clamp(z[1], self.ln_ell)],
             nugget,
+            warp,
         }
     }
 
@@ -754,11 +867,7 @@ fn search_hyper(data: &Data, opts: &InterpolantOptions) -> Result<Shape, Interpo
     for &a in &ells {
         for &b in &ells {
             for &g in &nuggets {
-                let z = if s.estimates_nugget() {
-                    vec![a, b, g]
-                } else {
-                    vec![a, b]
-                };
+                let z = s.point([a, b], g);
                 let c = s.cost(data, &z);
                 let better = match &best {
                     None => c.is_finite(),
@@ -773,7 +882,7 @@ fn search_hyper(data: &Data, opts: &InterpolantOptions) -> Result<Shape, Interpo
     let Some((start, _)) = best else {
         // Every grid point failed: report the failure at the best-conditioned one
         // (shortest length scales, largest nugget).
-        let z = [s.ln_ell[0], s.ln_ell[0], s.ln_nugget[1]];
+        let z = s.point([s.ln_ell[0]; 2], s.ln_nugget[1]);
         return Err(Model::new(data, s.shape(&z)).err().map_or(
             InterpolantError::NotPositiveDefinite { pivot: 0 },
             model_error(opts.trend),
@@ -784,7 +893,18 @@ fn search_hyper(data: &Data, opts: &InterpolantOptions) -> Result<Shape, Interpo
     if s.estimates_nugget() {
         step.push((s.ln_nugget[1] - s.ln_nugget[0]) / (s.nugget_levels() - 1) as f64);
     }
-    let (z, _) = nelder_mead::minimise(&mut |z| s.cost(data, z), &start, &step, opts.iterations);
+    let mut z = start;
+    let runs = match s.ln_warp {
+        None => 1,
+        Some(b) => {
+            // From the identity, a quarter of the warp's range across the first simplex.
+            step.extend([(b[1] - b[0]) / 4.0; 4]);
+            opts.restarts
+        }
+    };
+    for _ in 0..runs {
+        z = nelder_mead::minimise(&mut |z| s.cost(data, z), &z, &step, opts.iterations).0;
+    }
     Ok(s.shape(&z))
 }
 
@@ -1112,5 +1232,150 @@ mod tests {
                 ..
             })
         ));
+        for (warping, field) in [
+            (Warping::Kumaraswamy { min: 1.0, max: 5.0 }, "warping.min"),
+            (Warping::Kumaraswamy { min: 0.2, max: 1.0 }, "warping.max"),
+        ] {
+            let bad = InterpolantOptions { warping, ..o };
+            assert!(
+                matches!(
+                    Interpolant::fit(&x, &y, &bad),
+                    Err(InterpolantError::BadOption { field: f, .. }) if f == field
+                ),
+                "{field}"
+            );
+        }
+        let bad = InterpolantOptions { restarts: 0, ..o };
+        assert!(matches!(
+            Interpolant::fit(&x, &y, &bad),
+            Err(InterpolantError::BadOption {
+                field: "restarts",
+                ..
+            })
+        ));
+    }
+
+    /// The kind of non-stationarity of the MPS spread: a steep rise towards low η (the
+    /// inertial regime), flat above; a = ln τy, b = ln η (η from 0.01 to 5 Pa·s).
+    fn inertial_ln_spread(a: f64, b: f64) -> f64 {
+        ln_spread(a, b) + 0.3 * (-(b - 0.01f64.ln()) * 2.0).exp()
+    }
+
+    fn warped(trend: Trend) -> InterpolantOptions {
+        InterpolantOptions {
+            warping: Warping::Kumaraswamy { min: 0.2, max: 5.0 },
+            ..opts(
+                Kernel::Matern52,
+                trend,
+                Nugget::Estimated {
+                    min: 1e-8,
+                    max: 1.0,
+                },
+            )
+        }
+    }
+
+    #[test]
+    fn the_warp_maps_the_unit_interval_onto_itself_monotonically() {
+        assert_eq!(kumaraswamy(-0.5, [1.0, 1.0]), -0.5);
+        assert_eq!(kumaraswamy(1.5, [1.0, 1.0]), 1.5);
+        for ab in [[0.3, 1.0], [0.6, 2.5], [4.0, 0.25]] {
+            assert_eq!(kumaraswamy(0.0, ab), 0.0);
+            assert_eq!(kumaraswamy(1.0, ab), 1.0);
+            assert_eq!(kumaraswamy(-0.2, ab), 0.0);
+            assert_eq!(kumaraswamy(1.2, ab), 1.0);
+            let w: Vec<f64> = (0..=20).map(|i| kumaraswamy(i as f64 / 20.0, ab)).collect();
+            assert!(w.windows(2).all(|p| p[1] > p[0]), "{ab:?}: {w:?}");
+        }
+        // a < 1 stretches the low end: w(0.1) = 1 − (1 − 0.1^0.5) = 0.316 at b = 1.
+        assert!((kumaraswamy(0.1, [0.5, 1.0]) - 0.1f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn warping_learns_a_steep_low_end_and_cuts_the_loo_error() {
+        // On 48 design points of a function that rises steeply towards low η, the warp
+        // stretches the low-η end (a₂ < 1) and leaves τy's axis alone (a₁ = b₁ = 1.000),
+        // and the LOO error falls 2.5×. Recorded: unwarped RMS 1.432e-3 (max 6.68e-3);
+        // warped 5.75e-4 (3.36e-3), a₂ = 0.426, b₂ = 0.751; tolerance 25 % (the
+        // optimiser's end point).
+        let plain = opts(
+            Kernel::Matern52,
+            Trend::Linear,
+            Nugget::Estimated {
+                min: 1e-8,
+                max: 1.0,
+            },
+        );
+        let (_, rms_plain, max_plain) = loo_of(48, inertial_ln_spread, &plain);
+        let (gp, rms_warp, max_warp) = loo_of(48, inertial_ln_spread, &warped(Trend::Linear));
+        let warp = gp.hyper().warp;
+        eprintln!("plain {rms_plain:e} {max_plain:e} warped {rms_warp:e} {max_warp:e} {warp:?}");
+        assert!(
+            near(rms_plain, 1.432e-3, 0.25) && near(max_plain, 6.68e-3, 0.25),
+            "{rms_plain:e} {max_plain:e}"
+        );
+        assert!(
+            near(rms_warp, 5.75e-4, 0.25) && near(max_warp, 3.36e-3, 0.25),
+            "{rms_warp:e} {max_warp:e}"
+        );
+        assert!(
+            warp[1][0] < 0.55 && (warp[0][0] - 1.0).abs() < 0.05,
+            "{warp:?}"
+        );
+    }
+
+    #[test]
+    fn quadratic_trend_reproduces_a_quadratic_exactly() {
+        // y a full quadratic in the unit-box inputs: the GLS trend takes all of it, the
+        // residual process is zero, and the LOO predictions equal the data to rounding.
+        let (x, _) = design_data(24, ln_spread);
+        let (lo, hi) = bounding_box(&x).unwrap();
+        let u = |p: [f64; 2]| [0, 1].map(|d| (p[d] - lo[d]) / (hi[d] - lo[d]));
+        let q = |p: [f64; 2]| {
+            let [u1, u2] = u(p);
+            0.3 - 0.5 * u1 + 0.2 * u2 + 0.7 * u1 * u1 - 0.4 * u1 * u2 + 0.1 * u2 * u2
+        };
+        let y: Vec<f64> = x.iter().map(|&p| q(p)).collect();
+        let o = opts(Kernel::Matern52, Trend::Quadratic, Nugget::default());
+        let gp = Interpolant::fit(&x, &y, &o).unwrap();
+        let worst = gp
+            .leave_one_out()
+            .iter()
+            .zip(&y)
+            .map(|(p, y)| (p.mean - y).abs())
+            .fold(0.0f64, f64::max);
+        assert!(worst < 1e-9, "{worst:e}");
+        let mid = [(lo[0] + hi[0]) / 2.0, lo[1] + 0.3 * (hi[1] - lo[1])];
+        assert!((gp.predict(mid).mean - q(mid)).abs() < 1e-9);
+        // A linear trend leaves the curvature to the GP: visibly worse.
+        let lin = Interpolant::fit(
+            &x,
+            &y,
+            &opts(Kernel::Matern52, Trend::Linear, Nugget::default()),
+        );
+        let worst_lin = lin
+            .unwrap()
+            .leave_one_out()
+            .iter()
+            .zip(&y)
+            .map(|(p, y)| (p.mean - y).abs())
+            .fold(0.0f64, f64::max);
+        assert!(worst_lin > 1e-4, "{worst_lin:e}");
+    }
+
+    #[test]
+    fn warped_fit_is_deterministic_and_survives_json() {
+        let (x, y) = design_data(24, inertial_ln_spread);
+        let o = warped(Trend::Quadratic);
+        let a = Interpolant::fit(&x, &y, &o).unwrap();
+        let b = Interpolant::fit(&x, &y, &o).unwrap();
+        assert_eq!(a.hyper(), b.hyper());
+        assert_ne!(a.hyper().warp, IDENTITY_WARP);
+        let c: Interpolant = serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+        assert_eq!(a.hyper(), c.hyper());
+        for q in [[2.0, -1.0], [0.5, -4.0]] {
+            assert_eq!(a.predict(q), c.predict(q));
+        }
+        assert_eq!(a.leave_one_out(), c.leave_one_out());
     }
 }

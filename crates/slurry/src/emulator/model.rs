@@ -4,7 +4,9 @@
 //! outside the design's box, at a density outside [`DENSITY_RANGE_KG_M3`], or whose
 //! predicted spread lies beyond the largest spread the design resolved are refused.
 
-use super::interpolant::{Interpolant, InterpolantError, InterpolantOptions, Nugget};
+use super::interpolant::{
+    Interpolant, InterpolantError, InterpolantOptions, Nugget, Trend, Warping,
+};
 use super::posterior::{Forward, ForwardPrediction};
 use super::record::{DesignRun, RunStatus};
 use super::store::{DesignStore, EmulatorSpec};
@@ -93,23 +95,35 @@ impl Emulator {
             .collect();
         // MPS readings carry particle-scale noise: the nugget is estimated, not fixed
         // (with a fixed tiny nugget the GP shrinks its length scales and interpolates the
-        // noise).
-        let opts = InterpolantOptions {
+        // noise). The inputs are warped: the spread changes fastest at low η, the
+        // inertial regime. The spread's trend is quadratic, the stop time's linear: each
+        // the better in leave-one-out on both the 2 mm and the 4 mm designs
+        // (docs/decisions.md, "Emulator input warping and trends").
+        let opts = |trend| InterpolantOptions {
             nugget: Nugget::Estimated {
                 min: 1e-8,
                 max: 1.0,
             },
+            warping: Warping::Kumaraswamy { min: 0.2, max: 5.0 },
+            trend,
             ..Default::default()
         };
-        let fit = |runs: &[DesignRun], y: &dyn Fn(&DesignRun) -> f64, what| {
+        let fit = |runs: &[DesignRun], y: &dyn Fn(&DesignRun) -> f64, trend, what| {
             let x: Vec<[f64; 2]> = runs.iter().map(x_of).collect();
             let y: Vec<f64> = runs.iter().map(y).collect();
-            Interpolant::fit(&x, &y, &opts).map_err(|source| EmulatorError::Fit { what, source })
+            Interpolant::fit(&x, &y, &opts(trend))
+                .map_err(|source| EmulatorError::Fit { what, source })
         };
-        let spread = fit(&spread_runs, &|r| r.spread_m.ln(), "spread")?;
+        let spread = fit(
+            &spread_runs,
+            &|r| r.spread_m.ln(),
+            Trend::Quadratic,
+            "spread",
+        )?;
         let stop = fit(
             &stop_runs,
             &|r| r.stop_time_s.unwrap_or(1.0).ln(),
+            Trend::Linear,
             "stop time",
         )?;
         let max_spread_m = spread_runs.iter().map(|r| r.spread_m).fold(0.0, f64::max);

@@ -3,6 +3,7 @@
 //! notebook calls for the same `summary.json`).
 
 use crate::emulator::builtin::{builtin_store, BuiltinError, BUILTIN_SOURCE};
+use crate::emulator::interpolant::Hyper;
 use crate::emulator::model::{Emulator, EmulatorError, LooRow};
 use crate::emulator::store::{DesignStore, StoreError};
 use serde::Serialize;
@@ -128,6 +129,11 @@ pub struct EmulatorLooSummary {
     pub stop_time_rms_error_s: f64,
     /// Largest stop-time error (s).
     pub stop_time_max_error_s: f64,
+    /// The spread interpolant's fitted hyper-parameters (of ln spread in m over
+    /// (ln τy, ln η); length scales in unit-box units, warp (a, b) per input).
+    pub spread_hyper: Hyper,
+    /// The stop-time interpolant's (of ln stop time in s).
+    pub stop_time_hyper: Hyper,
     /// One row per run.
     pub rows: Vec<LooRow>,
 }
@@ -142,6 +148,7 @@ pub fn emulator_loo(e: &Emulator, source: &str) -> EmulatorLooSummary {
     let se: Vec<f64> = rows.iter().map(|r| r.spread_error_percent).collect();
     let te: Vec<f64> = rows.iter().filter_map(|r| r.stop_time_error_s).collect();
     let (runs, censored_runs) = e.run_counts();
+    let (spread, stop) = e.interpolants();
     EmulatorLooSummary {
         emulator_source: source.to_string(),
         runs,
@@ -150,6 +157,8 @@ pub fn emulator_loo(e: &Emulator, source: &str) -> EmulatorLooSummary {
         spread_max_error_percent: se.iter().fold(0.0, |m: f64, x| m.max(x.abs())),
         stop_time_rms_error_s: rms(&te),
         stop_time_max_error_s: te.iter().fold(0.0, |m: f64, x| m.max(x.abs())),
+        spread_hyper: spread.hyper().clone(),
+        stop_time_hyper: stop.hyper().clone(),
         rows,
     }
 }
@@ -165,11 +174,11 @@ mod tests {
         // The values of the CLI test `emulator_predict_is_similar_in_density_…`.
         let s = emulator_predict(&e, &source, (20.0, 1.0, 1191.0)).unwrap();
         assert!(
-            (s.spread_mm / 233.61353278898758 - 1.0).abs() < 1e-9,
+            (s.spread_mm / 233.64516776292513 - 1.0).abs() < 1e-9,
             "{}",
             s.spread_mm
         );
-        assert!((s.stop_time_s / 0.2611278624391525 - 1.0).abs() < 1e-9);
+        assert!((s.stop_time_s / 0.26210806497663847 - 1.0).abs() < 1e-9);
         let err = emulator_predict(&e, &source, (1000.0, 1.0, 1191.0)).unwrap_err();
         assert!(
             err.to_string().contains("outside the emulator's range"),
@@ -180,7 +189,23 @@ mod tests {
             .to_string()
             .starts_with("reading the design /nonexistent-design"));
         let loo = emulator_loo(&e, &source);
-        // The 2 mm design, all 48 points.
+        // The 2 mm design, all 48 points; the LOO errors of docs/emulator.md (recorded,
+        // 1e-9: deterministic arithmetic on the design's data).
         assert_eq!(loo.runs + loo.censored_runs, 48);
+        let rel = |got: f64, want: f64| (got / want - 1.0).abs() < 1e-9;
+        assert!(
+            rel(loo.spread_rms_error_percent, 1.9179660468906254)
+                && rel(loo.spread_max_error_percent, 6.122953328319047),
+            "{} {}",
+            loo.spread_rms_error_percent,
+            loo.spread_max_error_percent
+        );
+        assert!(
+            rel(loo.stop_time_rms_error_s, 0.016994190455640306)
+                && rel(loo.stop_time_max_error_s, 0.09540471351165858),
+            "{} {}",
+            loo.stop_time_rms_error_s,
+            loo.stop_time_max_error_s
+        );
     }
 }

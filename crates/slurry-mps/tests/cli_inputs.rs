@@ -12,7 +12,7 @@ fn refused_keeping_output(args: &[&str], config: Option<&str>, needle: &str) {
     let d = tmp("refused");
     std::fs::write(d.join("summary.json"), "{\"keep\": true}\n").unwrap();
     let mut cmd = bin();
-    cmd.args(args).arg("--quiet").arg("--out").arg(&d);
+    cmd.args(args).arg("--quiet").arg("--out").arg(&*d);
     if let Some(c) = config {
         cmd.arg("--config").arg(write_file(&d, "case.toml", c));
     }
@@ -77,7 +77,7 @@ fn flow_refuses_bad_inputs_keeping_output() {
             .arg("flow")
             .args(args)
             .args(["--quiet", "--out"])
-            .arg(&d)
+            .arg(&*d)
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);

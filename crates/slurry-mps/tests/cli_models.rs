@@ -467,7 +467,7 @@ fn bleed_1d_calibrate_reproduces_the_constant() {
 fn montecarlo_on_1_and_2_threads(
     tag: &str,
     args: &[&str],
-) -> (serde_json::Value, String, std::path::PathBuf) {
+) -> (serde_json::Value, String, common::TempDir) {
     let (d1, d2) = (tmp(&format!("{tag}1")), tmp(&format!("{tag}2")));
     let base = [&["montecarlo"][..], args].concat();
     let v1 = run_summary(&[&base[..], &["--threads", "1"]].concat(), &d1);
@@ -673,7 +673,7 @@ fn temperature_table_values() {
 fn assess_example_at_20_and_30(
     tag: &str,
     args: &[&str],
-) -> (serde_json::Value, serde_json::Value, std::path::PathBuf) {
+) -> (serde_json::Value, serde_json::Value, common::TempDir) {
     let (d20, d30) = (tmp(&format!("{tag}20")), tmp(&format!("{tag}30")));
     let f = example("mix-assess.toml");
     let base = [&["assess", f.as_str(), "--samples", "200"][..], args].concat();

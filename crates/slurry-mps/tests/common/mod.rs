@@ -47,12 +47,39 @@ pub fn fails_with(args: &[&str], needle: &str) {
     assert!(err.contains(needle), "{args:?}: {err}");
 }
 
-/// A fresh, empty temporary directory unique to this test process and `name`.
-pub fn tmp(name: &str) -> PathBuf {
+/// A temporary directory that is removed when it goes out of scope, unless the test is
+/// failing (then it stays, for inspection). Derefs to its path.
+pub struct TempDir(PathBuf);
+
+impl std::ops::Deref for TempDir {
+    type Target = Path;
+
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for TempDir {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// A fresh, empty temporary directory unique to this test process and `name`, removed
+/// at the end of the test if it passes.
+pub fn tmp(name: &str) -> TempDir {
     let d = std::env::temp_dir().join(format!("slurry-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    TempDir(d)
 }
 
 /// Write `text` to `dir/name` and return the path as a string (config files, CSV data).

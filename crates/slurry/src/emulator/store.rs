@@ -462,6 +462,9 @@ mod tests {
             assert_eq!(a, std::fs::read(merged.join(f)).unwrap(), "{f}");
         }
         assert_eq!(DesignStore::load(&merged).unwrap(), whole);
+        for d in dirs.iter().chain([&one, &merged]) {
+            let _ = std::fs::remove_dir_all(d);
+        }
     }
 
     #[test]
@@ -493,5 +496,8 @@ mod tests {
         std::fs::write(b.join("runs.csv"), text).unwrap();
         let e = DesignStore::load(&b).unwrap_err().to_string();
         assert!(e.contains("line 2") && e.contains("melted"), "{e}");
+        for d in [a, b] {
+            let _ = std::fs::remove_dir_all(d);
+        }
     }
 }

@@ -112,14 +112,22 @@ impl<const D: usize> CellGrid<D> {
                 self.sorted[s..e].iter().any(|&j| seed(j as usize))
             })
             .collect();
+        // The flag depends on the particle's cell only: consecutive particles mostly share
+        // a cell (they are ordered by cell), so the last cell's flag is reused.
         (0..self.cell_of.len())
             .into_par_iter()
             .with_min_len(CHUNK)
-            .map(|i| {
-                let mut hit = false;
-                self.for_each_cell_near(i, |c| hit |= seeded[c]);
-                hit
-            })
+            .map_init(
+                || (u32::MAX, false),
+                |(last, hit), i| {
+                    if self.cell_of[i] != *last {
+                        *last = self.cell_of[i];
+                        *hit = false;
+                        self.for_each_cell_near(i, |c| *hit |= seeded[c]);
+                    }
+                    *hit
+                },
+            )
             .collect()
     }
 
@@ -205,6 +213,11 @@ struct Search<'a, const D: usize> {
 impl<const D: usize> Search<'_, D> {
     /// The lists of particles lo..hi into `b` and, if given, their pairs closer than
     /// `pair_radius` into `t`, in the order of `b` (inner part first, then the outer).
+    ///
+    /// Each candidate is written to both the inner and the outer buffer, and the end of
+    /// each advances by the comparison (a compaction without branches): about one
+    /// candidate in six is a neighbour, a rate at which a branch per candidate is
+    /// mispredicted often.
     fn fill_block(&self, lo: usize, hi: usize, b: &mut ListBlock, mut t: Option<&mut ListBlock>) {
         let r2max = self.radius * self.radius;
         let r2in = self.inner_radius.min(self.radius).powi(2);
@@ -213,45 +226,70 @@ impl<const D: usize> Search<'_, D> {
         if let Some(t) = t.as_deref_mut() {
             t.clear(hi - lo);
         }
-        let mut outer = Vec::with_capacity(64);
-        let (mut inner_r2, mut outer_r2) = (Vec::with_capacity(64), Vec::with_capacity(64));
         let mut cand = Candidates::default();
+        let mut hits = Hits::default();
         for i in lo..hi {
-            let s = b.idx.len();
-            outer.clear();
-            inner_r2.clear();
-            outer_r2.clear();
+            let (mut ni, mut no) = (0, 0);
             if self.active.is_none_or(|a| a[i]) {
                 let xi = self.pos[i];
-                // Room for this particle's list without doubling the block's storage.
-                crate::linalg::grow_by_eighth(&mut b.idx, 128);
                 cand.load(self.grid, self.pos, i);
+                let n = cand.slot.len();
+                hits.fit(n);
+                let (iv, ir) = (&mut hits.inner[..n], &mut hits.inner_r2[..n]);
+                let (ov, or) = (&mut hits.outer[..n], &mut hits.outer_r2[..n]);
                 for (&j, xj) in cand.slot.iter().zip(&cand.pos) {
-                    if j as usize != i {
-                        let r2 = norm2(&self.domain.delta(&xi, xj));
-                        if r2 < r2in {
-                            b.idx.push(j);
-                            inner_r2.push(r2);
-                        } else if r2 < r2max {
-                            outer.push(j);
-                            outer_r2.push(r2);
-                        }
-                    }
+                    let r2 = norm2(&self.domain.delta(&xi, xj));
+                    let other = j as usize != i;
+                    let inside = r2 < r2in;
+                    (iv[ni], ir[ni]) = (j, r2);
+                    (ov[no], or[no]) = (j, r2);
+                    ni += (other & inside) as usize;
+                    no += (other & !inside & (r2 < r2max)) as usize;
                 }
             }
+            crate::linalg::grow_by_eighth(&mut b.idx, ni + no);
+            b.idx.extend_from_slice(&hits.inner[..ni]);
             b.split.push(b.idx.len() as u32);
-            crate::linalg::grow_by_eighth(&mut b.idx, outer.len());
-            b.idx.extend_from_slice(&outer);
+            b.idx.extend_from_slice(&hits.outer[..no]);
             b.start.push(b.idx.len() as u32);
             if let Some(t) = t.as_deref_mut() {
-                let close = |r2: &&f64| **r2 < r2pair;
-                let inner = b.idx[s..].iter().zip(&inner_r2).filter(|p| close(&p.1));
-                let outer = outer.iter().zip(&outer_r2).filter(|p| close(&p.1));
-                crate::linalg::grow_by_eighth(&mut t.idx, b.idx.len() - s);
-                t.idx.extend(inner.chain(outer).map(|p| *p.0));
+                let inner = hits.inner[..ni].iter().zip(&hits.inner_r2[..ni]);
+                let outer = hits.outer[..no].iter().zip(&hits.outer_r2[..no]);
+                let base = t.idx.len();
+                crate::linalg::grow_by_eighth(&mut t.idx, ni + no);
+                t.idx.resize(base + ni + no, 0);
+                let mut m = base;
+                for (&j, &r2) in inner.chain(outer) {
+                    t.idx[m] = j;
+                    m += (r2 < r2pair) as usize;
+                }
+                t.idx.truncate(m);
                 t.split.push(t.idx.len() as u32);
                 t.start.push(t.idx.len() as u32);
             }
+        }
+    }
+}
+
+/// The neighbours of one particle found among its candidates, split at the inner
+/// radius, with their squared distances; each buffer has room for every candidate.
+#[derive(Default)]
+struct Hits {
+    inner: Vec<u32>,
+    inner_r2: Vec<f64>,
+    outer: Vec<u32>,
+    outer_r2: Vec<f64>,
+}
+
+impl Hits {
+    /// Room for `n` candidates.
+    #[inline]
+    fn fit(&mut self, n: usize) {
+        if self.inner.len() < n {
+            self.inner.resize(n, 0);
+            self.inner_r2.resize(n, 0.0);
+            self.outer.resize(n, 0);
+            self.outer_r2.resize(n, 0.0);
         }
     }
 }

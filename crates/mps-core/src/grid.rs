@@ -1,10 +1,11 @@
 //! Cell-linked-list neighbour search.
 //!
-//! Particles are binned into cubic cells no smaller than the search radius by a counting
-//! sort; a particle's neighbours are then found in the 3^D surrounding cells. The result
-//! is a compressed neighbour list ([`NeighbourList`]) rebuilt every step and shared by
-//! all operators. Construction is parallel over fixed chunks of particles and concatenated
-//! in chunk order, so the list is identical for any number of threads.
+//! Particles are binned into cubic cells no smaller than half the search radius by a
+//! counting sort; a particle's neighbours are then found in the 5^D surrounding cells
+//! (a row of 5 cells along the first axis at a time). The result is a compressed
+//! neighbour list ([`NeighbourList`]) rebuilt every step and shared by all operators.
+//! Construction is parallel over fixed chunks of particles and concatenated in chunk
+//! order, so the list is identical for any number of threads.
 
 use crate::domain::Domain;
 use crate::vecn::{norm2, Vector};
@@ -14,8 +15,14 @@ use rayon::prelude::*;
 pub const CHUNK: usize = 1024;
 
 /// Counting-sorted cell structure.
+///
+/// The cells have half the edge of the search cells (edge ≥ `radius` / 2, the search
+/// cells split in two along each axis), and a particle's candidates are the particles of
+/// the 5^D cells around its own: a box of 2.5 radii instead of 3 radii of the 3^D search
+/// cells, 1.7× fewer candidates in 3-D.
 #[derive(Clone, Debug)]
 pub struct CellGrid<const D: usize> {
+    /// Cells along each axis (twice the search cells).
     dims: [usize; D],
     periodic: Option<usize>,
     /// Start of each cell in `sorted` (length = cells + 1).
@@ -26,8 +33,50 @@ pub struct CellGrid<const D: usize> {
     cell_of: Vec<u32>,
 }
 
+/// Call `f(cell)` for each cell within `reach` cells of the cell `ic` along every axis of
+/// a grid of `dims` cells, the first axis fastest. Along the periodic axis the offsets
+/// wrap, and a grid with fewer than 2 `reach` + 1 cells there has each cell visited once.
+#[inline]
+fn for_each_cell_around<const D: usize>(
+    ic: [usize; D],
+    dims: [usize; D],
+    periodic: Option<usize>,
+    reach: usize,
+    mut f: impl FnMut(usize),
+) {
+    let w = 2 * reach + 1;
+    let nk = w.pow(D as u32);
+    'outer: for m in 0..nk {
+        let mut mm = m;
+        let mut cidx = 0usize;
+        // Build the neighbour cell index, most significant axis last.
+        let mut offs = [0usize; D];
+        for o in offs.iter_mut() {
+            *o = mm % w;
+            mm /= w;
+        }
+        for k in (0..D).rev() {
+            let n = dims[k];
+            let j = if Some(k) == periodic {
+                if offs[k] >= n {
+                    // Fewer cells than offsets: avoid visiting a cell twice.
+                    continue 'outer;
+                }
+                (ic[k] + offs[k] + n * (reach / n + 1) - reach) % n
+            } else if ic[k] + offs[k] < reach || ic[k] + offs[k] - reach >= n {
+                continue 'outer;
+            } else {
+                ic[k] + offs[k] - reach
+            };
+            cidx = cidx * n + j;
+        }
+        f(cidx);
+    }
+}
+
 impl<const D: usize> CellGrid<D> {
-    /// Bin `pos` into cells of size ≥ `radius` covering `domain` (plus one cell margin).
+    /// Bin `pos` into cells of half a search cell, the search cells being of size ≥
+    /// `radius` covering `domain` (plus one cell margin).
     pub fn build(pos: &[Vector<D>], domain: &Domain<D>, radius: f64) -> Self {
         let mut origin = [0.0; D];
         let mut cell = [radius; D];
@@ -43,6 +92,9 @@ impl<const D: usize> CellGrid<D> {
                 origin[k] = domain.min[k] - radius;
                 dims[k] = ((domain.extent(k) + 2.0 * radius) / radius).ceil() as usize + 1;
             }
+            // Halving is exact: a half cell's index halved is its search cell's.
+            dims[k] *= 2;
+            cell[k] *= 0.5;
         }
         let ncell: usize = dims.iter().product();
         let cell_of: Vec<u32> = pos
@@ -86,32 +138,88 @@ impl<const D: usize> CellGrid<D> {
         self.sorted.iter().map(|&i| i as usize).collect()
     }
 
-    /// Call `f(j)` for every particle in the 3^D cells around particle `i` (including i).
+    /// Coordinates of cell `c`.
+    #[inline]
+    fn coords(&self, mut c: usize) -> [usize; D] {
+        let mut ic = [0usize; D];
+        for k in 0..D {
+            ic[k] = c % self.dims[k];
+            c /= self.dims[k];
+        }
+        ic
+    }
+
+    /// Call `f(j)` for every particle in the 5^D cells around particle `i` (including
+    /// i), cell by cell with the first axis fastest.
     #[inline]
     pub fn for_each_candidate(&self, i: usize, mut f: impl FnMut(usize)) {
-        self.for_each_cell_near(i, |cidx| {
-            let s = self.cell_start[cidx] as usize;
-            let e = self.cell_start[cidx + 1] as usize;
-            for &j in &self.sorted[s..e] {
+        self.for_each_candidate_run(i, |run| {
+            for &j in run {
                 f(j as usize);
             }
         });
     }
 
-    /// Flags the particles that have a `seed` particle in their 3^D surrounding cells
-    /// (seeds included): every particle within the cell size of a seed is flagged, and
-    /// some up to two cells away. Used to skip the neighbour lists of wall particles far
-    /// from any fluid.
+    /// [`CellGrid::for_each_candidate`] a run of particles at a time: the cells along
+    /// the first axis follow each other in `sorted`, so each row of up to 5 cells is one
+    /// run (a periodic first axis takes a cell at a time).
+    #[inline]
+    fn for_each_candidate_run(&self, i: usize, mut f: impl FnMut(&[u32])) {
+        let ic = self.coords(self.cell_of[i] as usize);
+        let run = |a: usize, b: usize| {
+            &self.sorted[self.cell_start[a] as usize..self.cell_start[b] as usize]
+        };
+        if self.periodic == Some(0) {
+            for_each_cell_around(ic, self.dims, self.periodic, 2, |c| f(run(c, c + 1)));
+            return;
+        }
+        let (lo, hi) = (ic[0].saturating_sub(2), (ic[0] + 2).min(self.dims[0] - 1));
+        'rows: for m in 0..5usize.pow(D as u32 - 1) {
+            let mut mm = m;
+            let (mut base, mut stride) = (0, self.dims[0]);
+            for k in 1..D {
+                let o = mm % 5;
+                mm /= 5;
+                let n = self.dims[k];
+                let j = if Some(k) == self.periodic {
+                    if o >= n {
+                        continue 'rows;
+                    }
+                    (ic[k] + o + n * (2 / n + 1) - 2) % n
+                } else if ic[k] + o < 2 || ic[k] + o - 2 >= n {
+                    continue 'rows;
+                } else {
+                    ic[k] + o - 2
+                };
+                base += j * stride;
+                stride *= n;
+            }
+            f(run(base + lo, base + hi + 1));
+        }
+    }
+
+    /// Flags the particles that have a `seed` particle in the 3^D search cells around
+    /// their own (seeds included): every particle within the search cell size of a seed
+    /// is flagged, and some up to two search cells away. Used to skip the neighbour lists
+    /// of wall particles far from any fluid.
     pub fn near(&self, seed: impl Fn(usize) -> bool + Sync) -> Vec<bool> {
-        let ncell = self.cell_start.len() - 1;
-        let seeded: Vec<bool> = (0..ncell)
-            .into_par_iter()
-            .with_min_len(CHUNK)
-            .map(|c| {
-                let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-                self.sorted[s..e].iter().any(|&j| seed(j as usize))
-            })
-            .collect();
+        let mut big = self.dims;
+        for b in big.iter_mut() {
+            *b /= 2;
+        }
+        let nbig: usize = big.iter().product();
+        let mut seeded = vec![false; nbig];
+        for c in 0..self.cell_start.len() - 1 {
+            let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+            if self.sorted[s..e].iter().any(|&j| seed(j as usize)) {
+                let ic = self.coords(c);
+                let mut cb = 0;
+                for k in (0..D).rev() {
+                    cb = cb * big[k] + ic[k] / 2;
+                }
+                seeded[cb] = true;
+            }
+        }
         // The flag depends on the particle's cell only: consecutive particles mostly share
         // a cell (they are ordered by cell), so the last cell's flag is reused.
         (0..self.cell_of.len())
@@ -123,53 +231,17 @@ impl<const D: usize> CellGrid<D> {
                     if self.cell_of[i] != *last {
                         *last = self.cell_of[i];
                         *hit = false;
-                        self.for_each_cell_near(i, |c| *hit |= seeded[c]);
+                        let ic = self.coords(self.cell_of[i] as usize).map(|x| x / 2);
+                        for_each_cell_around(ic, big, self.periodic, 1, |c| *hit |= seeded[c]);
                     }
                     *hit
                 },
             )
             .collect()
     }
-
-    /// Call `f(cell)` for each of the 3^D cells around particle `i` (its own included).
-    #[inline]
-    fn for_each_cell_near(&self, i: usize, mut f: impl FnMut(usize)) {
-        let mut c = self.cell_of[i] as usize;
-        let mut ic = [0usize; D];
-        for k in 0..D {
-            ic[k] = c % self.dims[k];
-            c /= self.dims[k];
-        }
-        let nk = 3usize.pow(D as u32);
-        'outer: for m in 0..nk {
-            let mut mm = m;
-            let mut cidx = 0usize;
-            // Build the neighbour cell index, most significant axis last.
-            let mut offs = [0i64; D];
-            for o in offs.iter_mut() {
-                *o = (mm % 3) as i64 - 1;
-                mm /= 3;
-            }
-            for k in (0..D).rev() {
-                let mut j = ic[k] as i64 + offs[k];
-                if Some(k) == self.periodic {
-                    let n = self.dims[k] as i64;
-                    if n < 3 && offs[k] != 0 && (n == 1 || offs[k] == 1) {
-                        // Fewer than three cells: avoid visiting a cell twice.
-                        continue 'outer;
-                    }
-                    j = (j + n) % n;
-                } else if j < 0 || j >= self.dims[k] as i64 {
-                    continue 'outer;
-                }
-                cidx = cidx * self.dims[k] + j as usize;
-            }
-            f(cidx);
-        }
-    }
 }
 
-/// The candidates of the particles of one cell (the particles of the 3^D cells around
+/// The candidates of the particles of one cell (the particles of the 5^D cells around
 /// it, in [`CellGrid::for_each_candidate`] order) with their positions copied side by
 /// side: particles are ordered by cell, so consecutive particles mostly share a cell and
 /// reuse the copy instead of walking the cells and gathering positions again.
@@ -191,9 +263,9 @@ impl<const D: usize> Candidates<D> {
         self.cell = Some(c);
         self.slot.clear();
         self.pos.clear();
-        grid.for_each_candidate(i, |j| {
-            self.slot.push(j as u32);
-            self.pos.push(pos[j]);
+        grid.for_each_candidate_run(i, |run| {
+            self.slot.extend_from_slice(run);
+            self.pos.extend(run.iter().map(|&j| pos[j as usize]));
         });
     }
 }

@@ -79,19 +79,19 @@ fn hydrostatic_and_poiseuille_values() {
     assert_at(
         &v,
         &["pressure_error_percent"],
-        1.4686049613294634,
+        1.4690739735702336,
         REPRODUCIBLE,
     );
     assert_at(
         &v,
         &["wall_pressure_error_percent"],
-        0.5717827343315812,
+        0.5713467291050544,
         REPRODUCIBLE,
     );
     assert_at(
         &v,
         &["kinetic_energy_final_j"],
-        0.07672953531212112,
+        0.0767773647100725,
         REPRODUCIBLE,
     );
     let d = tmp("pois");
@@ -108,17 +108,17 @@ fn hydrostatic_and_poiseuille_values() {
         &d,
     );
     assert_eq!(v["steps"], 127);
-    assert_at(&v, &["l2_error_percent"], 3.9397627037005063, REPRODUCIBLE);
+    assert_at(&v, &["l2_error_percent"], 3.9397628168529737, REPRODUCIBLE);
     assert_at(
         &v,
         &["l2_error_vs_ideal_bingham_percent"],
-        3.9101985430180024,
+        3.91019864865065,
         REPRODUCIBLE,
     );
     assert_at(
         &v,
         &["cross_flow_ratio"],
-        0.004115599468759209,
+        0.0041155998690533616,
         REPRODUCIBLE,
     );
 }

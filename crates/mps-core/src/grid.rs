@@ -57,20 +57,24 @@ fn for_each_cell_around<const D: usize>(
         }
         for k in (0..D).rev() {
             let n = dims[k];
-            let j = if Some(k) == periodic {
-                if offs[k] >= n {
-                    // Fewer cells than offsets: avoid visiting a cell twice.
-                    continue 'outer;
-                }
-                (ic[k] + offs[k] + n * (reach / n + 1) - reach) % n
-            } else if ic[k] + offs[k] < reach || ic[k] + offs[k] - reach >= n {
+            let Some(j) = offset_cell(ic[k], offs[k], n, reach, Some(k) == periodic) else {
                 continue 'outer;
-            } else {
-                ic[k] + offs[k] - reach
             };
             cidx = cidx * n + j;
         }
         f(cidx);
+    }
+}
+
+/// Along one axis of `n` cells: the cell at offset `o` − `reach` from cell `i`, wrapped if
+/// `periodic`; `None` outside the grid, or, on a periodic axis with fewer cells than
+/// offsets, for an offset that would visit a cell twice.
+#[inline]
+fn offset_cell(i: usize, o: usize, n: usize, reach: usize, periodic: bool) -> Option<usize> {
+    if periodic {
+        (o < n).then(|| (i + o + n * (reach / n + 1) - reach) % n)
+    } else {
+        (i + o >= reach && i + o - reach < n).then(|| i + o - reach)
     }
 }
 
@@ -181,15 +185,8 @@ impl<const D: usize> CellGrid<D> {
                 let o = mm % 5;
                 mm /= 5;
                 let n = self.dims[k];
-                let j = if Some(k) == self.periodic {
-                    if o >= n {
-                        continue 'rows;
-                    }
-                    (ic[k] + o + n * (2 / n + 1) - 2) % n
-                } else if ic[k] + o < 2 || ic[k] + o - 2 >= n {
+                let Some(j) = offset_cell(ic[k], o, n, 2, Some(k) == self.periodic) else {
                     continue 'rows;
-                } else {
-                    ic[k] + o - 2
                 };
                 base += j * stride;
                 stride *= n;

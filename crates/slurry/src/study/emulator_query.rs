@@ -192,20 +192,25 @@ mod tests {
         // The 2 mm design, all 48 points; the LOO errors of docs/emulator.md (recorded,
         // 1e-9: deterministic arithmetic on the design's data).
         assert_eq!(loo.runs + loo.censored_runs, 48);
-        let rel = |got: f64, want: f64| (got / want - 1.0).abs() < 1e-9;
-        assert!(
-            rel(loo.spread_rms_error_percent, 1.9179660468906254)
-                && rel(loo.spread_max_error_percent, 6.122953328319047),
-            "{} {}",
-            loo.spread_rms_error_percent,
-            loo.spread_max_error_percent
-        );
-        assert!(
-            rel(loo.stop_time_rms_error_s, 0.016994190455640306)
-                && rel(loo.stop_time_max_error_s, 0.09540471351165858),
-            "{} {}",
-            loo.stop_time_rms_error_s,
-            loo.stop_time_max_error_s
-        );
+        for (what, got, want) in [
+            (
+                "spread RMS %",
+                loo.spread_rms_error_percent,
+                1.9179660468906254,
+            ),
+            (
+                "spread max %",
+                loo.spread_max_error_percent,
+                6.122953328319047,
+            ),
+            (
+                "stop RMS s",
+                loo.stop_time_rms_error_s,
+                0.016994190455640306,
+            ),
+            ("stop max s", loo.stop_time_max_error_s, 0.09540471351165858),
+        ] {
+            assert!((got / want - 1.0).abs() < 1e-9, "{what}: {got}");
+        }
     }
 }

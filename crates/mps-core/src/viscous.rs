@@ -159,9 +159,12 @@ pub fn solve<const D: usize>(
         .filter(|_| stiff(input, fluid, st.consts.l0))
         .map(|cell| cell * st.consts.l0);
     work.precondition(coarse, |row| st.pos[rows.slot(row)]);
-    for (k, b) in rhs.iter().enumerate() {
-        let mut x = rows.gather(|i| out[i][k]);
-        let r = work.solve(b, &mut x, &cg)?;
+    // One system per component, same matrix: solved in lockstep (one matrix pass an
+    // iteration for all three), each bit for bit as if alone.
+    let mut xs: Vec<Vec<f64>> = (0..rhs.len()).map(|k| rows.gather(|i| out[i][k])).collect();
+    let results = work.solve_many(&rhs, &mut xs, &cg);
+    for (k, (r, x)) in results.into_iter().zip(&xs).enumerate() {
+        let r = r?;
         info.iterations += r.iterations;
         info.residual = info.residual.max(r.residual);
         for (row, &i) in fluid.iter().enumerate() {

@@ -84,10 +84,10 @@ pub enum SolverError {
 /// allocates nothing once the sizes have settled.
 #[derive(Clone, Debug, Default)]
 pub struct CgWorkspace {
-    r: Vec<f64>,
-    z: Vec<f64>,
-    p: Vec<f64>,
-    q: Vec<f64>,
+    pub(super) r: Vec<f64>,
+    pub(super) z: Vec<f64>,
+    pub(super) p: Vec<f64>,
+    pub(super) q: Vec<f64>,
 }
 
 /// Solve A x = b for SPD `a` by CG preconditioned with `m` (set up for `a`), starting
@@ -100,69 +100,146 @@ pub fn cg<P: Preconditioner + ?Sized>(
     m: &mut P,
     ws: &mut CgWorkspace,
 ) -> Result<CgInfo, SolverError> {
-    let n = a.n();
-    assert_eq!(b.len(), n);
-    assert_eq!(x.len(), n);
-    let bnorm = dot(b, b).sqrt();
-    if !bnorm.is_finite() {
-        return Err(non_finite(0, "right-hand side"));
+    let mut lane = Lane::start(a, b, x, params, m, ws);
+    while lane.active(params.max_iter) {
+        let pq = direction(a, &ws.z, lane.beta, &mut ws.p, &mut ws.q);
+        lane.advance(pq, m, x, ws);
     }
-    if bnorm == 0.0 {
-        x.iter_mut().for_each(|v| *v = 0.0);
-        return Ok(CgInfo::default());
-    }
-    let CgWorkspace { r, z, p, q } = ws;
-    initial_residual(a, b, x, m, [&mut *r, &mut *z, &mut *q]);
-    zeroed(p, n);
-    // β = 0 in the first iteration makes p = z, q = A z.
-    let mut beta = 0.0;
-    let mut rz = dot(r, z);
-    let mut rnorm = dot(r, r).sqrt();
-    let target = params.rel_tol * bnorm;
-    let mut it = 0;
-    if !rnorm.is_finite() {
-        return Err(non_finite(it, "residual"));
-    }
-    check_rz(rz, rnorm, target, it)?;
-    while rnorm > target {
-        if it >= params.max_iter {
-            return Err(SolverError::NotConverged {
-                iterations: it,
-                residual: rnorm / bnorm,
-            });
+    lane.finish()
+}
+
+/// The scalars of one system's CG recurrence between its passes over the matrix, and its
+/// result once it has stopped. [`cg`] drives one lane;
+/// [`cg_lockstep`](super::lockstep::cg_lockstep) drives several with one matrix pass
+/// for all of them, each lane doing exactly the arithmetic it would do alone.
+pub(super) struct Lane {
+    bnorm: f64,
+    target: f64,
+    /// β of the next direction pass.
+    pub(super) beta: f64,
+    rz: f64,
+    rnorm: f64,
+    it: usize,
+    result: Option<Result<CgInfo, SolverError>>,
+}
+
+impl Lane {
+    /// ‖b‖, r = b − A x, z = M⁻¹ r and the checks before the first iteration (a zero
+    /// right-hand side gives x = 0 at once).
+    pub(super) fn start<P: Preconditioner + ?Sized>(
+        a: &CsrMatrix,
+        b: &[f64],
+        x: &mut [f64],
+        params: &CgParams,
+        m: &mut P,
+        ws: &mut CgWorkspace,
+    ) -> Self {
+        let n = a.n();
+        assert_eq!(b.len(), n);
+        assert_eq!(x.len(), n);
+        let bnorm = dot(b, b).sqrt();
+        let mut lane = Self {
+            bnorm,
+            target: params.rel_tol * bnorm,
+            beta: 0.0,
+            rz: 0.0,
+            rnorm: 0.0,
+            it: 0,
+            result: None,
+        };
+        if !bnorm.is_finite() {
+            lane.result = Some(Err(non_finite(0, "right-hand side")));
+            return lane;
         }
-        let pq = direction(a, z, beta, p, q);
+        if bnorm == 0.0 {
+            x.iter_mut().for_each(|v| *v = 0.0);
+            lane.result = Some(Ok(CgInfo::default()));
+            return lane;
+        }
+        let CgWorkspace { r, z, p, q } = ws;
+        initial_residual(a, b, x, m, [&mut *r, &mut *z, &mut *q]);
+        zeroed(p, n);
+        // β = 0 in the first iteration makes p = z, q = A z.
+        lane.rz = dot(r, z);
+        lane.rnorm = dot(r, r).sqrt();
+        if !lane.rnorm.is_finite() {
+            lane.result = Some(Err(non_finite(0, "residual")));
+        } else if let Err(e) = check_rz(lane.rz, lane.rnorm, lane.target, 0) {
+            lane.result = Some(Err(e));
+        }
+        lane
+    }
+
+    /// Whether the lane needs another iteration; if not, its result is set (the
+    /// tolerance reached, or the iteration cap).
+    pub(super) fn active(&mut self, max_iter: usize) -> bool {
+        if self.result.is_some() {
+            return false;
+        }
+        // rnorm is finite here (a non-finite one has set the result).
+        if self.rnorm <= self.target {
+            self.result = Some(Ok(CgInfo {
+                iterations: self.it,
+                residual: self.rnorm / self.bnorm,
+            }));
+            return false;
+        }
+        if self.it >= max_iter {
+            self.result = Some(Err(SolverError::NotConverged {
+                iterations: self.it,
+                residual: self.rnorm / self.bnorm,
+            }));
+            return false;
+        }
+        true
+    }
+
+    /// The rest of an iteration once the direction pass gave pᵀq = pᵀAp: the step
+    /// length, the preconditioner's update pass, β and the checks.
+    pub(super) fn advance<P: Preconditioner + ?Sized>(
+        &mut self,
+        pq: f64,
+        m: &mut P,
+        x: &mut [f64],
+        ws: &mut CgWorkspace,
+    ) {
         if !pq.is_finite() {
-            return Err(non_finite(it, "pᵀAp"));
+            self.result = Some(Err(non_finite(self.it, "pᵀAp")));
+            return;
         }
         if pq <= 0.0 {
-            return Err(SolverError::OperatorNotSpd {
-                iterations: it,
+            self.result = Some(Err(SolverError::OperatorNotSpd {
+                iterations: self.it,
                 curvature: pq,
-            });
+            }));
+            return;
         }
-        let alpha = rz / pq;
+        let CgWorkspace { r, z, p, q } = ws;
         let (rz_new, rr) = m.update(Update {
-            alpha,
+            alpha: self.rz / pq,
             p,
             q,
             x,
             r,
             z,
         });
-        beta = rz_new / rz;
-        rz = rz_new;
-        rnorm = rr.sqrt();
-        if !rnorm.is_finite() {
-            return Err(non_finite(it, "residual"));
+        self.beta = rz_new / self.rz;
+        self.rz = rz_new;
+        self.rnorm = rr.sqrt();
+        if !self.rnorm.is_finite() {
+            self.result = Some(Err(non_finite(self.it, "residual")));
+            return;
         }
-        it += 1;
-        check_rz(rz, rnorm, target, it)?;
+        self.it += 1;
+        if let Err(e) = check_rz(self.rz, self.rnorm, self.target, self.it) {
+            self.result = Some(Err(e));
+        }
     }
-    Ok(CgInfo {
-        iterations: it,
-        residual: rnorm / bnorm,
-    })
+
+    /// The result of a lane that is no longer [`active`](Self::active).
+    pub(super) fn finish(self) -> Result<CgInfo, SolverError> {
+        self.result.expect("CG lane finished while still active")
+    }
 }
 
 fn non_finite(iterations: usize, quantity: &'static str) -> SolverError {
@@ -210,7 +287,7 @@ fn initial_residual<P: Preconditioner + ?Sized>(
 }
 
 /// The first pass of an iteration: p = z + βp, q = A p = A z + βq, and pᵀq.
-fn direction(a: &CsrMatrix, z: &[f64], beta: f64, p: &mut [f64], q: &mut [f64]) -> f64 {
+pub(super) fn direction(a: &CsrMatrix, z: &[f64], beta: f64, p: &mut [f64], q: &mut [f64]) -> f64 {
     let pq_parts: Vec<f64> = q
         .par_chunks_mut(CHUNK)
         .zip(p.par_chunks_mut(CHUNK))

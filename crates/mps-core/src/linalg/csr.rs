@@ -144,6 +144,34 @@ impl CsrBlock {
         }
         sum
     }
+
+    /// [`row_dot`](Self::row_dot) of row `o` with K vectors at once: the row's entries
+    /// are read once, and each vector's sum is formed in exactly the order of
+    /// `row_dot`, so each result equals it bit for bit.
+    #[inline]
+    pub(crate) fn row_dots<const K: usize>(&self, o: usize, x: [&[f64]; K]) -> [f64; K] {
+        let (s, e) = (self.row_ptr[o] as usize, self.row_ptr[o + 1] as usize);
+        let (cols, vals) = (&self.col[s..e], &self.val[s..e]);
+        let mut acc = [[0.0; 4]; K];
+        let (c4, v4) = (cols.chunks_exact(4), vals.chunks_exact(4));
+        let (cr, vr) = (c4.remainder(), v4.remainder());
+        for (c, v) in c4.zip(v4) {
+            for l in 0..4 {
+                let (cl, vl) = (c[l] as usize, v[l]);
+                for k in 0..K {
+                    acc[k][l] += vl * x[k][cl];
+                }
+            }
+        }
+        let mut sum: [f64; K] =
+            std::array::from_fn(|k| (acc[k][0] + acc[k][1]) + (acc[k][2] + acc[k][3]));
+        for (&c, &v) in cr.iter().zip(vr) {
+            for k in 0..K {
+                sum[k] += v * x[k][c as usize];
+            }
+        }
+        sum
+    }
 }
 
 /// Resize `blocks` to one per `chunk` of `n` items (keeping the existing blocks'

@@ -1,6 +1,7 @@
 //! Linear algebra: block-CSR matrices ([`csr`]), one preconditioned conjugate-gradient
 //! loop ([`cg()`](cg::cg)) generic over its [`Preconditioner`] (Jacobi, or two-level with an
-//! aggregation coarse space, [`precond`]), and the assemble-and-solve path shared by the
+//! aggregation coarse space, [`precond`]), the same loop for several right-hand sides
+//! with one matrix pass ([`lockstep`]), and the assemble-and-solve path shared by the
 //! PPE and the viscous step ([`system`]).
 //!
 //! A leaf module: it imports nothing from the rest of the crate (aggregates are built
@@ -9,11 +10,13 @@
 
 pub mod cg;
 pub mod csr;
+pub mod lockstep;
 pub mod precond;
 pub mod system;
 
 pub use cg::{cg, CgInfo, CgParams, CgWorkspace, SolverError};
 pub use csr::{dot, CsrBlock, CsrMatrix, CHUNK};
 pub(crate) use csr::{grow_by_eighth, refill_blocks};
+pub use lockstep::{cg_lockstep, System, MAX_SYSTEMS};
 pub use precond::{Aggregates, Jacobi, Preconditioner, TwoLevel};
 pub use system::{RowMap, SolveWorkspace};

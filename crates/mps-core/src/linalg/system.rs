@@ -4,6 +4,7 @@
 
 use super::cg::{cg, CgInfo, CgParams, CgWorkspace, SolverError};
 use super::csr::CsrMatrix;
+use super::lockstep::{cg_lockstep, System, MAX_SYSTEMS};
 use super::precond::{Aggregates, Jacobi, TwoLevel};
 
 /// The unknowns of a linear system as a subset of the particle slots: row r is slot
@@ -81,7 +82,8 @@ enum Active {
 #[derive(Clone, Debug, Default)]
 pub struct SolveWorkspace {
     matrix: CsrMatrix,
-    cg: CgWorkspace,
+    /// CG vectors of each right-hand side (one per velocity component).
+    cg: [CgWorkspace; MAX_SYSTEMS],
     jacobi: Jacobi,
     two_level: TwoLevel,
     aggregates: Aggregates,
@@ -135,12 +137,51 @@ impl SolveWorkspace {
             active,
             ..
         } = self;
+        let work = &mut work[0];
         match active {
             Active::Jacobi => {
                 assert_eq!(jacobi.rows(), matrix.n(), "precondition() not called");
                 cg(matrix, b, x, params, jacobi, work)
             }
             Active::TwoLevel => cg(matrix, b, x, params, two_level, work),
+        }
+    }
+
+    /// Solve A xₖ = bₖ for up to [`MAX_SYSTEMS`] right-hand sides with the assembled
+    /// matrix and its preconditioner, in lockstep ([`cg_lockstep`]: one matrix pass a
+    /// iteration for all); each result is bit for bit that of [`solve`](Self::solve).
+    pub fn solve_many(
+        &mut self,
+        bs: &[Vec<f64>],
+        xs: &mut [Vec<f64>],
+        params: &CgParams,
+    ) -> Vec<Result<CgInfo, SolverError>> {
+        assert_eq!(bs.len(), xs.len());
+        let Self {
+            matrix,
+            cg: work,
+            jacobi,
+            two_level,
+            active,
+            ..
+        } = self;
+        let mut systems: Vec<System<'_>> = bs
+            .iter()
+            .zip(xs.iter_mut())
+            .zip(work.iter_mut())
+            .map(|((b, x), ws)| System { b, x, ws })
+            .collect();
+        assert_eq!(
+            systems.len(),
+            bs.len(),
+            "at most {MAX_SYSTEMS} right-hand sides"
+        );
+        match active {
+            Active::Jacobi => {
+                assert_eq!(jacobi.rows(), matrix.n(), "precondition() not called");
+                cg_lockstep(matrix, &mut systems, params, jacobi)
+            }
+            Active::TwoLevel => cg_lockstep(matrix, &mut systems, params, two_level),
         }
     }
 }

@@ -418,26 +418,7 @@ mod tests {
     /// 5-point Laplacian on an nx × ny grid with Dirichlet boundaries (SPD), and the
     /// grid points' positions.
     fn lap2d(nx: usize, ny: usize) -> (CsrMatrix, Vec<[f64; 2]>) {
-        let a = CsrMatrix::from_rows(nx * ny, |k, row| {
-            let (i, j) = (k % nx, k / nx);
-            if j > 0 {
-                row.push(((k - nx) as u32, -1.0));
-            }
-            if i > 0 {
-                row.push(((k - 1) as u32, -1.0));
-            }
-            row.push((k as u32, 4.0));
-            if i + 1 < nx {
-                row.push(((k + 1) as u32, -1.0));
-            }
-            if j + 1 < ny {
-                row.push(((k + nx) as u32, -1.0));
-            }
-        });
-        let pos = (0..nx * ny)
-            .map(|k| [(k % nx) as f64, (k / nx) as f64])
-            .collect();
-        (a, pos)
+        super::super::test_matrices::lap2d(nx, ny, |_| 0.0)
     }
 
     #[test]

@@ -139,32 +139,13 @@ mod tests {
     use super::*;
     use crate::linalg::cg::cg;
     use crate::linalg::precond::{Aggregates, Jacobi, TwoLevel};
+    use crate::linalg::test_matrices::lap2d;
 
-    /// A 2-D Laplacian on nx × ny points (three row blocks of CHUNK at 70 × 70, rows of
-    /// 3–5 entries: both the unrolled and the remainder part of a row product) with a
+    /// The 2-D Laplacian on 70 × 70 points (three row blocks of CHUNK; rows of 3–5
+    /// entries: both the unrolled and the remainder part of a row product) with a
     /// varying shift, and the points' positions.
-    fn matrix(nx: usize, ny: usize) -> (CsrMatrix, Vec<[f64; 2]>) {
-        let a = CsrMatrix::from_rows(nx * ny, |k, row| {
-            let (i, j) = (k % nx, k / nx);
-            let mut push = |c: usize| row.push((c as u32, -1.0));
-            if j > 0 {
-                push(k - nx);
-            }
-            if i > 0 {
-                push(k - 1);
-            }
-            row.push((k as u32, 4.0 + 0.01 * ((k * 37) % 11) as f64));
-            if i + 1 < nx {
-                row.push(((k + 1) as u32, -1.0));
-            }
-            if j + 1 < ny {
-                row.push(((k + nx) as u32, -1.0));
-            }
-        });
-        let pos = (0..nx * ny)
-            .map(|k| [(k % nx) as f64, (k / nx) as f64])
-            .collect();
-        (a, pos)
+    fn matrix() -> (CsrMatrix, Vec<[f64; 2]>) {
+        lap2d(70, 70, |k| 0.01 * ((k * 37) % 11) as f64)
     }
 
     /// Three right-hand sides that need different iteration counts (one zero).
@@ -181,7 +162,7 @@ mod tests {
         m: &mut P,
         params: &CgParams,
     ) -> Vec<Result<CgInfo, SolverError>> {
-        let (a, _) = matrix(70, 70);
+        let (a, _) = matrix();
         let n = a.n();
         let bs = right_hand_sides(n);
         let start = |k: usize| -> Vec<f64> { (0..n).map(|i| 0.1 * (k + i % 3) as f64).collect() };
@@ -214,7 +195,7 @@ mod tests {
             rel_tol: 1e-9,
             max_iter: 1000,
         };
-        let (a, pos) = matrix(70, 70);
+        let (a, pos) = matrix();
         let mut jacobi = Jacobi::default();
         jacobi.build(&a);
         let r = compare(&mut jacobi, &params);
@@ -236,7 +217,7 @@ mod tests {
             rel_tol: 1e-9,
             max_iter: 107,
         };
-        let (a, _) = matrix(70, 70);
+        let (a, _) = matrix();
         let mut jacobi = Jacobi::default();
         jacobi.build(&a);
         let r = compare(&mut jacobi, &params);

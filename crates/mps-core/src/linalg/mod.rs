@@ -13,6 +13,8 @@ pub mod csr;
 pub mod lockstep;
 pub mod precond;
 pub mod system;
+#[cfg(test)]
+mod test_matrices;
 
 pub use cg::{cg, CgInfo, CgParams, CgWorkspace, SolverError};
 pub use csr::{dot, CsrBlock, CsrMatrix, CHUNK};

@@ -5,7 +5,7 @@
 use super::cg::{cg, CgInfo, CgParams, CgWorkspace, SolverError};
 use super::csr::CsrMatrix;
 use super::lockstep::{cg_lockstep, System, MAX_SYSTEMS};
-use super::precond::{Aggregates, Jacobi, TwoLevel};
+use super::precond::{Aggregates, Jacobi, Preconditioner, TwoLevel};
 
 /// The unknowns of a linear system as a subset of the particle slots: row r is slot
 /// `slot(r)`, in increasing slot order.
@@ -129,26 +129,11 @@ impl SolveWorkspace {
         x: &mut [f64],
         params: &CgParams,
     ) -> Result<CgInfo, SolverError> {
-        let Self {
-            matrix,
-            cg: work,
-            jacobi,
-            two_level,
-            active,
-            ..
-        } = self;
-        let work = &mut work[0];
-        match active {
-            Active::Jacobi => {
-                assert_eq!(jacobi.rows(), matrix.n(), "precondition() not called");
-                cg(matrix, b, x, params, jacobi, work)
-            }
-            Active::TwoLevel => cg(matrix, b, x, params, two_level, work),
-        }
+        self.with_preconditioner(|a, m, work| cg(a, b, x, params, m, &mut work[0]))
     }
 
     /// Solve A xₖ = bₖ for up to [`MAX_SYSTEMS`] right-hand sides with the assembled
-    /// matrix and its preconditioner, in lockstep ([`cg_lockstep`]: one matrix pass a
+    /// matrix and its preconditioner, in lockstep ([`cg_lockstep`]: one matrix pass an
     /// iteration for all); each result is bit for bit that of [`solve`](Self::solve).
     pub fn solve_many(
         &mut self,
@@ -157,6 +142,27 @@ impl SolveWorkspace {
         params: &CgParams,
     ) -> Vec<Result<CgInfo, SolverError>> {
         assert_eq!(bs.len(), xs.len());
+        assert!(
+            bs.len() <= MAX_SYSTEMS,
+            "at most {MAX_SYSTEMS} right-hand sides"
+        );
+        self.with_preconditioner(|a, m, work| {
+            let mut systems: Vec<System<'_>> = bs
+                .iter()
+                .zip(xs.iter_mut())
+                .zip(work.iter_mut())
+                .map(|((b, x), ws)| System { b, x, ws })
+                .collect();
+            cg_lockstep(a, &mut systems, params, m)
+        })
+    }
+
+    /// `f(matrix, preconditioner, CG vectors)` with the preconditioner that
+    /// [`precondition`](Self::precondition) set up.
+    fn with_preconditioner<R>(
+        &mut self,
+        f: impl FnOnce(&CsrMatrix, &mut dyn Preconditioner, &mut [CgWorkspace; MAX_SYSTEMS]) -> R,
+    ) -> R {
         let Self {
             matrix,
             cg: work,
@@ -165,23 +171,13 @@ impl SolveWorkspace {
             active,
             ..
         } = self;
-        let mut systems: Vec<System<'_>> = bs
-            .iter()
-            .zip(xs.iter_mut())
-            .zip(work.iter_mut())
-            .map(|((b, x), ws)| System { b, x, ws })
-            .collect();
-        assert_eq!(
-            systems.len(),
-            bs.len(),
-            "at most {MAX_SYSTEMS} right-hand sides"
-        );
-        match active {
+        let m: &mut dyn Preconditioner = match active {
             Active::Jacobi => {
                 assert_eq!(jacobi.rows(), matrix.n(), "precondition() not called");
-                cg_lockstep(matrix, &mut systems, params, jacobi)
+                jacobi
             }
-            Active::TwoLevel => cg_lockstep(matrix, &mut systems, params, two_level),
-        }
+            Active::TwoLevel => two_level,
+        };
+        f(matrix, m, work)
     }
 }

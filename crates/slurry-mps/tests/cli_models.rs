@@ -791,8 +791,8 @@ fn emulator_predict_is_similar_in_density_and_refuses_what_it_does_not_cover() {
         ],
         &d,
     );
-    assert_at(&v, &["spread_mm"], 233.64516776292513, 1e-9);
-    assert_at(&v, &["spread_std_mm"], 2.4007732335919996, 1e-9);
+    assert_at(&v, &["spread_mm"], 233.64518442998278, 1e-9);
+    assert_at(&v, &["spread_std_mm"], 2.4007644100664876, 1e-9);
     assert_at(&v, &["stop_time_s"], 0.26210806497663847, 1e-9);
     // The same τy/ρ and η/ρ at 1500 kg/m³: the same point of the design.
     let d2 = tmp("emulator-predict-1500");
@@ -863,9 +863,9 @@ fn invert_on_the_emulator_is_a_posterior_with_yield_stress_rising_with_age() {
     let entries = v["entries"].as_array().unwrap();
     assert_eq!(entries.len(), 5);
     let want = [
-        ("Case-1", 0.0, 13.219273779815866, 0.9580303168589159),
-        ("Case-1", 60.0, 20.74907549225952, 1.9931101200532333),
-        ("Case-2", 60.0, 89.472238546339, 3.0257296989644553),
+        ("Case-1", 0.0, 13.219272558258883, 0.9580305320190219),
+        ("Case-1", 60.0, 20.74906971848991, 1.9931097420450534),
+        ("Case-2", 60.0, 89.47224948205954, 3.0257277645299783),
     ];
     for (case, age, ty, eta) in want {
         let e = entries

@@ -849,7 +849,26 @@ impl Search {
     }
 }
 
-/// The hyper-parameters maximising the likelihood: grid, then Nelder–Mead.
+/// The starts of the warped search: the grid's best point `z` with the identity warp,
+/// then with (ln a, ln b) = (d, d), (−d, −d), (d, −d), (−d, d) on both inputs (the warp
+/// coordinates start at index `k`). The likelihood over the warp is multimodal: on the
+/// 61-point 2 mm design the stop time's chain from the identity alone ends 2.0 lower in
+/// ln L than the best of these five (docs/decisions.md, "Emulator input warping").
+fn warp_starts(z: &[f64], k: usize, d: f64) -> Vec<Vec<f64>> {
+    [[0.0, 0.0], [d, d], [-d, -d], [d, -d], [-d, d]]
+        .iter()
+        .map(|w| {
+            let mut z = z.to_vec();
+            for axis in 0..2 {
+                z[k + 2 * axis..k + 2 * axis + 2].copy_from_slice(w);
+            }
+            z
+        })
+        .collect()
+}
+
+/// The hyper-parameters maximising the likelihood: grid, then Nelder–Mead (from five
+/// warp starts when warping).
 fn search_hyper(data: &Data, opts: &InterpolantOptions) -> Result<Shape, InterpolantError> {
     let s = Search::new(opts);
     let axis = |b: [f64; 2], k: usize| {
@@ -893,18 +912,29 @@ fn search_hyper(data: &Data, opts: &InterpolantOptions) -> Result<Shape, Interpo
     if s.estimates_nugget() {
         step.push((s.ln_nugget[1] - s.ln_nugget[0]) / (s.nugget_levels() - 1) as f64);
     }
-    let mut z = start;
-    let runs = match s.ln_warp {
-        None => 1,
+    let (runs, inits) = match s.ln_warp {
+        None => (1, vec![start]),
         Some(b) => {
-            // From the identity, a quarter of the warp's range across the first simplex.
-            step.extend([(b[1] - b[0]) / 4.0; 4]);
-            opts.restarts
+            // A quarter of the warp's range across the first simplex, and as far from
+            // the identity in each of the four warp starts.
+            let d = (b[1] - b[0]) / 4.0;
+            step.extend([d; 4]);
+            (opts.restarts, warp_starts(&start, s.warp_at(), d))
         }
     };
-    for _ in 0..runs {
-        z = nelder_mead::minimise(&mut |z| s.cost(data, z), &z, &step, opts.iterations).0;
+    // From each start its chain of Nelder–Mead runs; the highest likelihood at the
+    // chains' ends wins (the first start on a tie).
+    let mut best: Option<(Vec<f64>, f64)> = None;
+    for mut z in inits {
+        let mut c = f64::INFINITY;
+        for _ in 0..runs {
+            (z, c) = nelder_mead::minimise(&mut |z| s.cost(data, z), &z, &step, opts.iterations);
+        }
+        if best.as_ref().is_none_or(|(_, bc)| c < *bc) {
+            best = Some((z, c));
+        }
     }
+    let (z, _) = best.expect("at least one start");
     Ok(s.shape(&z))
 }
 
@@ -1146,6 +1176,44 @@ mod tests {
             p.std > 1e-3 * gp.hyper().signal_std_y() && err < 3.0 * p.std,
             "{p:?} err {err:e}"
         );
+    }
+
+    /// The 2 mm design's stop times at 61 points (a fixture: the design grown to 61 of
+    /// 64 points, whose likelihood over the warp has two optima).
+    fn stop_time_61() -> (Vec<[f64; 2]>, Vec<f64>) {
+        include_str!("testdata/stop-time-61.csv")
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(|l| {
+                let v: Vec<f64> = l.split(',').map(|f| f.parse().unwrap()).collect();
+                ([v[0], v[1]], v[2])
+            })
+            .unzip()
+    }
+
+    #[test]
+    fn the_warp_starts_find_the_higher_of_two_likelihood_optima() {
+        let (x, y) = stop_time_61();
+        assert_eq!(x.len(), 61);
+        let o = InterpolantOptions {
+            nugget: Nugget::Estimated {
+                min: 1e-8,
+                max: 1.0,
+            },
+            warping: Warping::Kumaraswamy { min: 0.2, max: 5.0 },
+            ..Default::default()
+        };
+        let f = Interpolant::fit(&x, &y, &o).unwrap();
+        // From the identity warp alone the search ended at ln L = 40.981 (τy warp
+        // a = 0.84, b = 1.65; LOO 0.028 s RMS); the best of the five starts is 42.983
+        // (recorded, 1e-9), with the τy warp a = 2.15, b = 5 (the 60-point fit's: 1.95, 2.82).
+        let h = f.hyper();
+        assert!(
+            (h.ln_marginal_likelihood / 42.98263585683908 - 1.0).abs() < 1e-9,
+            "{}",
+            h.ln_marginal_likelihood
+        );
+        assert!(h.warp[0][0] > 1.5 && h.warp[0][1] > 2.0, "{:?}", h.warp);
     }
 
     #[test]

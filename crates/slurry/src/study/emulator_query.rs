@@ -174,7 +174,7 @@ mod tests {
         // The values of the CLI test `emulator_predict_is_similar_in_density_…`.
         let s = emulator_predict(&e, &source, (20.0, 1.0, 1191.0)).unwrap();
         assert!(
-            (s.spread_mm / 233.64516776292513 - 1.0).abs() < 1e-9,
+            (s.spread_mm / 233.64518442998278 - 1.0).abs() < 1e-9,
             "{}",
             s.spread_mm
         );
@@ -196,12 +196,12 @@ mod tests {
             (
                 "spread RMS %",
                 loo.spread_rms_error_percent,
-                1.9179660468906254,
+                1.9179458729849148,
             ),
             (
                 "spread max %",
                 loo.spread_max_error_percent,
-                6.122953328319047,
+                6.1229023045517135,
             ),
             (
                 "stop RMS s",

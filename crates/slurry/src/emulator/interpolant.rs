@@ -46,7 +46,10 @@
 //! identity) from the best grid point, clamped to the bounds; with warping the simplex
 //! is rebuilt around its best vertex and the iterations repeated
 //! ([`InterpolantOptions::restarts`]), since a simplex of 7 coordinates collapses before
-//! it has crossed the warp's range. No randomness, no threads: the same
+//! it has crossed the warp's range. With warping that chain runs from five warp starts
+//! (the identity and (ln a, ln b) = (±d, ±d), d a quarter of the warp's log range) and
+//! the highest likelihood wins: the likelihood over the warp can have more than one
+//! optimum. No randomness, no threads: the same
 //! input gives bit-identical hyper-parameters and predictions.
 //!
 //! ## Leave-one-out ([`Interpolant::leave_one_out`])

@@ -61,6 +61,40 @@ pub struct DriftStepStats {
     pub max_speed_m_s: f64,
 }
 
+/// Grains that move this step, as (slot, site).
+type Movers<const D: usize> = Vec<(usize, [usize; D])>;
+
+/// What sets the drift of one site step.
+struct SiteStep<'a> {
+    cfg: &'a BleedTestConfig,
+    drift: &'a dyn DriftLaw,
+    params: &'a RheologyParams,
+    /// Material age (s).
+    age_s: f64,
+    /// Physical time of the step (s).
+    dt_phys_s: f64,
+    /// Particle spacing (m).
+    l0: f64,
+}
+
+/// Sites and solid grains per material row, and the packing limit a receiving row
+/// must stay below.
+struct RowRoom {
+    sites: Vec<usize>,
+    solid: Vec<usize>,
+    max_packing_fraction: f64,
+}
+
+impl RowRoom {
+    /// Row `row` is out of the lattice, or one more grain would put it above φmax.
+    fn is_full(&self, row: i64) -> bool {
+        row < 0
+            || row >= self.sites.len() as i64
+            || (self.solid[row as usize] + 1) as f64
+                > self.max_packing_fraction * self.sites[row as usize] as f64
+    }
+}
+
 /// The drift state: material sites and accumulated displacement per particle id.
 #[derive(Clone, Debug)]
 pub struct DriftStepper<const D: usize> {
@@ -260,67 +294,199 @@ impl<const D: usize> DriftStepper<D> {
         }
         let l0 = sim.consts().l0;
         let index_of_id = self.index_of_id(sim.particles());
-        let (ids, dims) = (&self.id_at_site, self.dims);
-        let index_at = |s: &[usize; D]| Self::index_at(ids, &dims, &index_of_id, s);
         let p = sim.particles_mut();
-        let rho_f = cfg.water_density_kg_m3;
-        let weight = cfg.solids_buoyant_weight_n_m3();
         let mut stats = DriftStepStats::default();
         // Solid and site counts per material row (the packing limit of the receiving
         // row).
-        let nrows = self.dims[D - 1];
-        let (row_sites, grains) = self.row_counts(p, &index_of_id);
-        let mut row_solid: Vec<usize> = grains.iter().map(|g| g[0] + g[1]).collect();
-        // (index, site) of the movers.
-        let mut movers: Vec<(usize, [usize; D])> = Vec::new();
+        let (sites, grains) = self.row_counts(p, &index_of_id);
+        let mut room = RowRoom {
+            sites,
+            solid: grains.iter().map(|g| g[0] + g[1]).collect(),
+            max_packing_fraction: cfg.max_packing_fraction,
+        };
+        let step = SiteStep {
+            cfg,
+            drift,
+            params,
+            age_s,
+            dt_phys_s,
+            l0,
+        };
+        let movers = self.accumulate_drift(p, &index_of_id, &step, &mut stats);
+        stats.max_step_fraction = stats.max_speed_m_s * dt_phys_s / l0;
+        let (down, up) = self.ordered_movers(p, movers);
+        for (list, sign) in [(down, 1.0f64), (up, -1.0f64)] {
+            for (i, site) in list {
+                self.move_grain(p, &index_of_id, &mut room, (i, site), sign, l0, &mut stats);
+            }
+        }
+        stats
+    }
+
+    /// Add each grain's drift v Δt_phys (v from its local solid fraction) to its
+    /// accumulator: the grains whose accumulator reached l0 move, as (index, site).
+    fn accumulate_drift(
+        &mut self,
+        p: &Particles<D>,
+        index_of_id: &[usize],
+        step: &SiteStep,
+        stats: &mut DriftStepStats,
+    ) -> Vec<(usize, [usize; D])> {
+        let rho_f = step.cfg.water_density_kg_m3;
+        let weight = step.cfg.solids_buoyant_weight_n_m3();
+        let mut movers = Vec::new();
         for (id, site) in self.site_by_id.iter().enumerate() {
             let Some(site) = site else { continue };
             let i = index_of_id[id];
             if i == usize::MAX {
                 continue;
             }
-            let Some(particle) = cfg.settling_particle(p.phase[i]) else {
+            let Some(particle) = step.cfg.settling_particle(p.phase[i]) else {
                 continue;
             };
-            let v = {
-                let (mut all, mut solid) = (0usize, 0usize);
-                for off in &self.offsets {
-                    if let Some(j) = self.shifted(site, off).and_then(|t| index_at(&t)) {
-                        all += 1;
-                        if p.phase[j] != WATER {
-                            solid += 1;
-                        }
-                    }
-                }
-                let phi = if all > 0 {
-                    solid as f64 / all as f64
-                } else {
-                    0.0
-                };
-                let local = LocalState {
-                    solid_fraction: phi,
-                    solids_buoyant_weight_n_m3: weight,
-                    age_s,
-                };
-                drift.drift_velocity_m_s(&particle, rho_f, &local, params)
+            let local = LocalState {
+                solid_fraction: self.local_solid_fraction(p, index_of_id, site),
+                solids_buoyant_weight_n_m3: weight,
+                age_s: step.age_s,
             };
-            self.acc_by_id[id] += v * dt_phys_s;
+            let v = step
+                .drift
+                .drift_velocity_m_s(&particle, rho_f, &local, step.params);
+            self.acc_by_id[id] += v * step.dt_phys_s;
             stats.max_speed_m_s = stats.max_speed_m_s.max(v.abs());
-            if self.acc_by_id[id].abs() >= l0 {
+            if self.acc_by_id[id].abs() >= step.l0 {
                 movers.push((i, *site));
             }
         }
-        stats.max_step_fraction = stats.max_speed_m_s * dt_phys_s / l0;
-        // Downward movers bottom-up, then upward movers top-down; ties in site order.
-        type Movers<const D: usize> = Vec<(usize, [usize; D])>;
+        movers
+    }
+
+    /// Solid fraction of the sites within the local-fraction radius of `site` (self
+    /// excluded; 0 with none).
+    fn local_solid_fraction(
+        &self,
+        p: &Particles<D>,
+        index_of_id: &[usize],
+        site: &[usize; D],
+    ) -> f64 {
+        let (mut all, mut solid) = (0usize, 0usize);
+        for off in &self.offsets {
+            if let Some(j) = self.particle_at_offset(index_of_id, site, off) {
+                all += 1;
+                if p.phase[j] != WATER {
+                    solid += 1;
+                }
+            }
+        }
+        if all > 0 {
+            solid as f64 / all as f64
+        } else {
+            0.0
+        }
+    }
+
+    /// Current slot of the particle on the site `site + off`, if the site exists and
+    /// holds one.
+    fn particle_at_offset(
+        &self,
+        index_of_id: &[usize],
+        site: &[usize; D],
+        off: &[i64; D],
+    ) -> Option<usize> {
+        let t = self.shifted(site, off)?;
+        Self::index_at(&self.id_at_site, &self.dims, index_of_id, &t)
+    }
+
+    /// Downward movers bottom-up, then upward movers top-down; ties in site order.
+    fn ordered_movers(
+        &self,
+        p: &Particles<D>,
+        movers: Vec<(usize, [usize; D])>,
+    ) -> (Movers<D>, Movers<D>) {
         let (mut down, mut up): (Movers<D>, Movers<D>) = movers
             .into_iter()
             .partition(|&(i, _)| self.acc_by_id[p.id[i] as usize] > 0.0);
         let key = |s: &[usize; D]| Self::flat(&self.dims, s);
         down.sort_by_key(|(_, s)| key(s));
         up.sort_by_key(|(_, s)| std::cmp::Reverse(key(s)));
-        // Horizontal neighbour offsets on the target row.
-        let mut side: Vec<[i64; D]> = Vec::new();
+        (down, up)
+    }
+
+    /// Move grain `i` on `site` one row (down for `sign` > 0): it trades places with
+    /// the water straight below (above) or, failing that, on a side site of that row
+    /// (the first water in a rotating order); it is blocked where the row is out of
+    /// the lattice, full to φmax, or has no water there (its accumulator then holds at
+    /// ± l0).
+    #[allow(clippy::too_many_arguments)]
+    fn move_grain(
+        &mut self,
+        p: &mut Particles<D>,
+        index_of_id: &[usize],
+        room: &mut RowRoom,
+        (i, site): (usize, [usize; D]),
+        sign: f64,
+        l0: f64,
+        stats: &mut DriftStepStats,
+    ) {
+        let dz: i64 = if sign > 0.0 { -1 } else { 1 };
+        let id_i = p.id[i] as usize;
+        let to_row = site[D - 1] as i64 + dz;
+        // The receiving row must have room below the packing limit (as the 1-D model's
+        // face flux): a grain does not enter a row at φ ≥ φmax.
+        let target = if room.is_full(to_row) {
+            None
+        } else {
+            self.water_site(p, index_of_id, &site, dz)
+        };
+        let Some(j) = target else {
+            self.acc_by_id[id_i] = sign * l0;
+            stats.blocked += 1;
+            return;
+        };
+        let id_j = p.id[j] as usize;
+        room.solid[site[D - 1]] -= 1;
+        room.solid[to_row as usize] += 1;
+        p.phase[j] = p.phase[i];
+        p.density.swap(i, j);
+        p.phase[i] = WATER;
+        self.acc_by_id[id_j] = self.acc_by_id[id_i] - sign * l0;
+        self.acc_by_id[id_i] = 0.0;
+        stats.swaps += 1;
+    }
+
+    /// The water particle a grain on `site` moves into on the row `dz` away: straight
+    /// across, else the side sites of that row from a start that rotates with the site.
+    fn water_site(
+        &self,
+        p: &Particles<D>,
+        index_of_id: &[usize],
+        site: &[usize; D],
+        dz: i64,
+    ) -> Option<usize> {
+        let water = |off: &[i64; D]| {
+            self.particle_at_offset(index_of_id, site, off)
+                .filter(|&j| p.phase[j] == WATER)
+        };
+        let mut straight = [0i64; D];
+        straight[D - 1] = dz;
+        if let Some(j) = water(&straight) {
+            return Some(j);
+        }
+        let side = Self::side_offsets();
+        if side.is_empty() {
+            return None;
+        }
+        let start = site.iter().sum::<usize>() % side.len();
+        (0..side.len()).find_map(|n| {
+            let mut off = side[(start + n) % side.len()];
+            off[D - 1] = dz;
+            water(&off)
+        })
+    }
+
+    /// Horizontal neighbour offsets (±1 along each horizontal axis).
+    fn side_offsets() -> Vec<[i64; D]> {
+        let mut side = Vec::new();
         for k in 0..D - 1 {
             for o in [-1i64, 1] {
                 let mut off = [0i64; D];
@@ -328,65 +494,9 @@ impl<const D: usize> DriftStepper<D> {
                 side.push(off);
             }
         }
-        for (list, sign) in [(down, 1.0f64), (up, -1.0f64)] {
-            let dz: i64 = if sign > 0.0 { -1 } else { 1 };
-            for (i, site) in list {
-                let mut below = [0i64; D];
-                below[D - 1] = dz;
-                let mut target = None;
-                // The receiving row must have room below the packing limit (as the 1-D
-                // model's face flux): a grain does not enter a row at φ ≥ φmax.
-                let to_row = site[D - 1] as i64 + dz;
-                let full = to_row < 0
-                    || to_row >= nrows as i64
-                    || (row_solid[to_row as usize] + 1) as f64
-                        > cfg.max_packing_fraction * row_sites[to_row as usize] as f64;
-                if full {
-                    self.acc_by_id[p.id[i] as usize] = sign * l0;
-                    stats.blocked += 1;
-                    continue;
-                }
-                if let Some(j) = self.shifted(&site, &below).and_then(|t| index_at(&t)) {
-                    if p.phase[j] == WATER {
-                        target = Some(j);
-                    }
-                }
-                if target.is_none() && !side.is_empty() {
-                    let start = site.iter().sum::<usize>() % side.len();
-                    for n in 0..side.len() {
-                        let mut off = side[(start + n) % side.len()];
-                        off[D - 1] = dz;
-                        if let Some(j) = self.shifted(&site, &off).and_then(|t| index_at(&t)) {
-                            if p.phase[j] == WATER {
-                                target = Some(j);
-                                break;
-                            }
-                        }
-                    }
-                }
-                let id_i = p.id[i] as usize;
-                match target {
-                    Some(j) => {
-                        let id_j = p.id[j] as usize;
-                        let from_row = site[D - 1];
-                        row_solid[from_row] -= 1;
-                        row_solid[to_row as usize] += 1;
-                        p.phase[j] = p.phase[i];
-                        p.density.swap(i, j);
-                        p.phase[i] = WATER;
-                        self.acc_by_id[id_j] = self.acc_by_id[id_i] - sign * l0;
-                        self.acc_by_id[id_i] = 0.0;
-                        stats.swaps += 1;
-                    }
-                    None => {
-                        self.acc_by_id[id_i] = sign * l0;
-                        stats.blocked += 1;
-                    }
-                }
-            }
-        }
-        stats
+        side
     }
+
     /// The `row` step: Kynch's conservation law on the material rows, in whole
     /// grains. Through the face below row a the solids flux (volume per area and time)
     /// is the 1-D model's: F = v̄ · min(g(min(φa, φ*)), g(max(φb, φ*))) (Godunov), limited

@@ -7,6 +7,9 @@ use super::row_flux::{row_params, row_scale, RowFlux};
 use super::setup::{build, BleedSetup};
 use crate::bleed1d::READING_TIMES_H;
 use crate::bleeding_model::BleedingModelChoice;
+use crate::consolidation::ConsolidationParams;
+use crate::rheology::AgeingSource;
+use crate::settling::StokesDrift;
 use mps_core::io::{write_vtu, CsvTable, PvdIndex};
 use mps_core::params::SolverParams;
 use mps_core::runner::RunStats;
@@ -234,6 +237,18 @@ struct Tally {
 }
 
 impl Tally {
+    /// The run's statistics: the summed ones with the mean iterations, the wall time
+    /// and the monitors.
+    fn run_stats(&mut self, monitors: CsvTable, wall_time_s: f64) -> RunStats {
+        let mut stats = std::mem::take(&mut self.stats);
+        let n = stats.steps.max(1) as f64;
+        stats.ppe_iterations_mean = self.ppe_iterations as f64 / n;
+        stats.viscous_iterations_mean = self.viscous_iterations as f64 / n;
+        stats.wall_time_s = wall_time_s;
+        stats.monitors = monitors;
+        stats
+    }
+
     /// Record one step that ended at physical time `t_phys` after `dt_phys` (s).
     fn record(
         &mut self,
@@ -268,32 +283,28 @@ pub fn run_bleed<const D: usize>(
 ) -> Result<(BleedOutcome, Simulation<D>), BleedTestError> {
     let t_wall = Instant::now();
     let (mut sim, setup) = build::<D>(cfg, params)?;
-    let drift = cfg.drift();
     let source = cfg.source()?;
-    let s = cfg.time_scale;
     let l0 = setup.spacing_m;
     let phi0 = cfg.cement_volume_fraction + cfg.bentonite_volume_fraction;
     let mut stepper =
         DriftStepper::new(&sim, cfg.fraction_neighbourhood, cfg.fraction_radius_factor);
     let rows_by_id = stepper.rows_by_id();
     let nrows = stepper.rows();
-    let consolidation = match cfg.bleeding_model {
-        BleedingModelChoice::Consolidation => Some(row_params(
-            &cfg.case,
-            (nrows, l0),
-            (cfg.age_at_start_s, cfg.duration_s),
-            cfg.temperature_c,
-        )?),
-        BleedingModelChoice::Kynch => None,
-    };
+    let consolidation = consolidation_params(cfg, nrows, l0)?;
     let scale = consolidation
         .as_ref()
         .map(|p| row_scale(p, source.as_ref()))
         .transpose()?;
-    let mut row_flux = consolidation
-        .as_ref()
-        .zip(scale.as_deref())
-        .map(|(p, sc)| RowFlux::new(p, sc, nrows, l0));
+    let mut solids = match consolidation.as_ref().zip(scale.as_deref()) {
+        Some((p, sc)) => SolidsMotion::Consolidation {
+            flux: RowFlux::new(p, sc, nrows, l0),
+            l0,
+        },
+        None => SolidsMotion::Drift {
+            drift: cfg.drift(),
+            source: source.as_ref(),
+        },
+    };
     let z0 = heights_by_id(&sim);
     let meas = |sim: &Simulation<D>| {
         let b = profile(sim.particles(), &rows_by_id, nrows, l0);
@@ -307,26 +318,13 @@ pub fn run_bleed<const D: usize>(
     let mut tally = Tally::default();
     let mut t_phys = 0.0f64;
     while t_phys < cfg.duration_s * (1.0 - 1e-12) {
-        if let Some(m) = opts.max_steps {
-            if tally.stats.steps >= m {
-                break;
-            }
+        if opts.max_steps.is_some_and(|m| tally.stats.steps >= m) {
+            break;
         }
         let t0 = sim.time_s();
         let info = sim.step()?;
-        let dt_sim = sim.time_s() - t0;
-        let dt_phys = (s * dt_sim).min(cfg.duration_s - t_phys);
-        let age_mid = cfg.age_at_start_s + t_phys + 0.5 * dt_phys;
-        let st = match row_flux.as_mut() {
-            Some(f) => {
-                let crossed = f.advance(t_phys + dt_phys)?;
-                stepper.apply_owed(&mut sim, &crossed, f.first_clear_row(l0))
-            }
-            None => {
-                let params_mid = source.params_at(age_mid);
-                stepper.apply(&mut sim, cfg, &drift, &params_mid, age_mid, dt_phys)
-            }
-        };
+        let dt_phys = (cfg.time_scale * (sim.time_s() - t0)).min(cfg.duration_s - t_phys);
+        let st = solids.step(&mut sim, &mut stepper, cfg, t_phys, dt_phys)?;
         t_phys += dt_phys;
         tally.record(&info, &st, cfg.age_at_start_s, t_phys, dt_phys);
         monitors.push(info.csv_row());
@@ -334,49 +332,92 @@ pub fn run_bleed<const D: usize>(
         frames.after_step(&sim, t_phys)?;
         on_step(t_phys / cfg.duration_s, &info);
     }
-    // Readings are labelled by their nominal hour.
-    let readings: Vec<(f64, f64)> = READING_TIMES_H
-        .iter()
-        .zip(sampler.readings)
-        .map(|(&h, (_, br))| (h, br))
-        .collect();
-    let kinetics = sampler.kinetics;
     let (bins, result) = meas(&sim);
     let max_disp = max_vertical_displacement(&sim, &z0);
     if let Some(d) = &opts.out_dir {
         let path = d.join("monitor.csv");
         monitors.write(&path).map_err(|e| io_error(&path, e))?;
     }
-    let Tally {
-        mut stats,
-        ppe_iterations,
-        viscous_iterations,
-        swaps,
-        max_step_fraction: max_frac,
-        max_speed,
-        arrested_since,
-    } = tally;
-    let n = stats.steps.max(1) as f64;
-    stats.ppe_iterations_mean = ppe_iterations as f64 / n;
-    stats.viscous_iterations_mean = viscous_iterations as f64 / n;
-    stats.wall_time_s = t_wall.elapsed().as_secs_f64();
-    stats.monitors = monitors;
+    let stats = tally.run_stats(monitors, t_wall.elapsed().as_secs_f64());
     let outcome = BleedOutcome {
         final_phase_counts: phase_counts_of(&sim),
         setup,
         result,
-        readings,
-        kinetics,
+        readings: nominal_readings(sampler.readings),
+        kinetics: sampler.kinetics,
         profile: bins,
         physical_time_s: t_phys,
-        swaps,
-        max_step_fraction: max_frac,
-        arrest_age_s: arrested_since,
-        max_mixture_speed_m_s: max_speed,
+        swaps: tally.swaps,
+        max_step_fraction: tally.max_step_fraction,
+        arrest_age_s: tally.arrested_since,
+        max_mixture_speed_m_s: tally.max_speed,
         max_mixture_displacement_m: max_disp,
         stats,
     };
     Ok((outcome, sim))
+}
+
+/// The consolidation parameters of the particle column if the bleeding model is
+/// consolidation (`None`: Kynch).
+fn consolidation_params(
+    cfg: &BleedTestConfig,
+    nrows: usize,
+    l0: f64,
+) -> Result<Option<ConsolidationParams>, BleedTestError> {
+    Ok(match cfg.bleeding_model {
+        BleedingModelChoice::Consolidation => Some(row_params(
+            &cfg.case,
+            (nrows, l0),
+            (cfg.age_at_start_s, cfg.duration_s),
+            cfg.temperature_c,
+        )?),
+        BleedingModelChoice::Kynch => None,
+    })
+}
+
+/// How the solids move each step.
+enum SolidsMotion<'a> {
+    /// The consolidation column's face fluxes, in whole grains, on rows of height
+    /// `l0` (m).
+    Consolidation { flux: RowFlux<'a>, l0: f64 },
+    /// The Kynch drift law with the rheology at the mid-step age.
+    Drift {
+        drift: StokesDrift,
+        source: &'a dyn AgeingSource,
+    },
+}
+
+impl SolidsMotion<'_> {
+    /// Move the solids over the physical step `dt_phys` that starts at `t_phys` (s).
+    fn step<const D: usize>(
+        &mut self,
+        sim: &mut Simulation<D>,
+        stepper: &mut DriftStepper<D>,
+        cfg: &BleedTestConfig,
+        t_phys: f64,
+        dt_phys: f64,
+    ) -> Result<DriftStepStats, BleedTestError> {
+        Ok(match self {
+            Self::Consolidation { flux, l0 } => {
+                let crossed = flux.advance(t_phys + dt_phys)?;
+                stepper.apply_owed(sim, &crossed, flux.first_clear_row(*l0))
+            }
+            Self::Drift { drift, source } => {
+                let age_mid = cfg.age_at_start_s + t_phys + 0.5 * dt_phys;
+                let params_mid = source.params_at(age_mid);
+                stepper.apply(sim, cfg, drift, &params_mid, age_mid, dt_phys)
+            }
+        })
+    }
+}
+
+/// The readings labelled by their nominal hour.
+fn nominal_readings(readings: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    READING_TIMES_H
+        .iter()
+        .zip(readings)
+        .map(|(&h, (_, br))| (h, br))
+        .collect()
 }
 
 #[cfg(test)]

@@ -251,107 +251,154 @@ pub fn run_sensitivity(
     progress: &mut dyn FnMut(&str),
 ) -> Result<SensitivityResult, UncertaintyError> {
     spec.validate()?;
-    let mut rows = Vec::new();
-    let mut mps_runs = 0;
-    let mut evals = 0;
-    let flow_name = match spec.flow {
-        FlowChoice::Analytic => "analytic (Roussel-Coussot)".to_string(),
-        FlowChoice::Mps { particle_size_m } => {
-            format!("mps-3d l0={}mm", particle_size_m * 1e3)
-        }
+    let mut flows = FlowRuns {
+        choice: spec.flow,
+        cache,
+        mps_runs: 0,
+        evaluations: 0,
     };
+    let mut rows = Vec::new();
     for case in cases {
-        // Flow at the given age.
-        let base_params = case.source.params_at(spec.age_min * 60.0);
-        let base_cfg = FlowTestConfig {
-            density_kg_m3: case.density_kg_m3,
-            rheology: base_params,
-            ..FlowTestConfig::default()
-        };
-        progress(&format!("{} base flow run", case.name));
-        evals += 1;
-        let (s0, t0) = flow_run(spec.flow, &base_cfg, cache, &mut mps_runs)?;
-        for &(p, change) in &spec.changes {
-            if p == Parameter::BleedingConstant {
-                continue;
-            }
-            for sign in [-1.0, 1.0] {
-                let f = 1.0 + sign * change / 100.0;
-                let mut cfg = base_cfg.clone();
-                match p {
-                    Parameter::YieldStress => cfg.rheology.yield_stress_pa *= f,
-                    Parameter::PlasticViscosity => cfg.rheology.plastic_viscosity_pa_s *= f,
-                    Parameter::CriticalShearRate => cfg.rheology.critical_shear_rate_per_s *= f,
-                    Parameter::BleedingConstant => unreachable!(),
-                }
-                progress(&format!("{} {} {:+}%", case.name, p.name(), sign * change));
-                evals += 1;
-                let (s, t) = flow_run(spec.flow, &cfg, cache, &mut mps_runs)?;
-                let mut push = |o: Output, base: f64, v: f64, scale: f64| {
-                    rows.push(SensitivityRow {
-                        case: case.name.clone(),
-                        parameter: p.name(),
-                        change_percent: sign * change,
-                        output: o.name(),
-                        unit: o.unit(),
-                        base_value: base * scale,
-                        value: v * scale,
-                        response_percent: 100.0 * (v / base - 1.0),
-                        model: flow_name.clone(),
-                    })
-                };
-                push(Output::Spread, s0, s, 1e3);
-                if let (Some(t0), Some(t)) = (t0, t) {
-                    push(Output::StoppageTime, t0, t, 1.0);
-                }
+        flow_rows(case, spec, &mut flows, progress, &mut rows)?;
+        bleeding_rows(case, spec, &mut rows)?;
+    }
+    Ok(SensitivityResult {
+        rows,
+        mps_runs: flows.mps_runs,
+        flow_evaluations: flows.evaluations,
+    })
+}
+
+/// The flow runs of a sensitivity study, counted.
+struct FlowRuns<'a> {
+    choice: FlowChoice,
+    cache: &'a RunCache,
+    /// MPS runs executed (cache misses).
+    mps_runs: usize,
+    /// Flow runs requested.
+    evaluations: usize,
+}
+
+impl FlowRuns<'_> {
+    /// Spread (m) and stoppage time (s) of `cfg`.
+    fn run(&mut self, cfg: &FlowTestConfig) -> Result<(f64, Option<f64>), UncertaintyError> {
+        self.evaluations += 1;
+        flow_run(self.choice, cfg, self.cache, &mut self.mps_runs)
+    }
+
+    /// The model's name in the rows.
+    fn name(&self) -> String {
+        match self.choice {
+            FlowChoice::Analytic => "analytic (Roussel-Coussot)".to_string(),
+            FlowChoice::Mps { particle_size_m } => {
+                format!("mps-3d l0={}mm", particle_size_m * 1e3)
             }
         }
-        // Bleeding (1-D).
-        let b0 = case.bleed.bleeding_percent(&case.bleeding_source)?;
-        for &(p, change) in &spec.changes {
-            for sign in [-1.0, 1.0] {
-                let f = 1.0 + sign * change / 100.0;
-                let mut scaled = Scaled {
-                    inner: &case.bleeding_source,
-                    tau_y: 1.0,
-                    eta: 1.0,
-                    gamma_c: 1.0,
-                };
-                let mut model = case.bleed.clone();
-                match p {
-                    Parameter::YieldStress => scaled.tau_y = f,
-                    Parameter::PlasticViscosity => scaled.eta = f,
-                    Parameter::CriticalShearRate => scaled.gamma_c = f,
-                    Parameter::BleedingConstant => {
-                        model = model.with_constant(f * model.constant());
-                    }
-                }
-                let b = model.bleeding_percent(&scaled as &dyn AgeingSource)?;
+    }
+}
+
+/// The flow rows of one case: spread (and stoppage time, where both runs stopped) at
+/// −change and +change of each rheological parameter, at the spec's age.
+fn flow_rows(
+    case: &CaseModel,
+    spec: &SensitivitySpec,
+    flows: &mut FlowRuns,
+    progress: &mut dyn FnMut(&str),
+    rows: &mut Vec<SensitivityRow>,
+) -> Result<(), UncertaintyError> {
+    let flow_name = flows.name();
+    let base_cfg = FlowTestConfig {
+        density_kg_m3: case.density_kg_m3,
+        rheology: case.source.params_at(spec.age_min * 60.0),
+        ..FlowTestConfig::default()
+    };
+    progress(&format!("{} base flow run", case.name));
+    let (s0, t0) = flows.run(&base_cfg)?;
+    for &(p, change) in &spec.changes {
+        if p == Parameter::BleedingConstant {
+            continue;
+        }
+        for sign in [-1.0, 1.0] {
+            let f = 1.0 + sign * change / 100.0;
+            let mut cfg = base_cfg.clone();
+            match p {
+                Parameter::YieldStress => cfg.rheology.yield_stress_pa *= f,
+                Parameter::PlasticViscosity => cfg.rheology.plastic_viscosity_pa_s *= f,
+                Parameter::CriticalShearRate => cfg.rheology.critical_shear_rate_per_s *= f,
+                Parameter::BleedingConstant => unreachable!(),
+            }
+            progress(&format!("{} {} {:+}%", case.name, p.name(), sign * change));
+            let (s, t) = flows.run(&cfg)?;
+            let mut push = |o: Output, base: f64, v: f64, scale: f64| {
                 rows.push(SensitivityRow {
                     case: case.name.clone(),
                     parameter: p.name(),
                     change_percent: sign * change,
-                    output: Output::Bleeding.name(),
-                    unit: Output::Bleeding.unit(),
-                    base_value: b0,
-                    value: b,
-                    response_percent: 100.0 * (b / b0 - 1.0),
-                    model: format!(
-                        "1d {} ({} cells; constant {} = {:.6e})",
-                        case.bleed.choice().name(),
-                        case.bleed.cells(),
-                        case.bleed.constant_name(),
-                        case.bleed.constant()
-                    ),
-                });
+                    output: o.name(),
+                    unit: o.unit(),
+                    base_value: base * scale,
+                    value: v * scale,
+                    response_percent: 100.0 * (v / base - 1.0),
+                    model: flow_name.clone(),
+                })
+            };
+            push(Output::Spread, s0, s, 1e3);
+            if let (Some(t0), Some(t)) = (t0, t) {
+                push(Output::StoppageTime, t0, t, 1.0);
             }
         }
     }
-    Ok(SensitivityResult {
-        rows,
-        mps_runs,
-        flow_evaluations: evals,
-    })
+    Ok(())
+}
+
+/// The bleeding rows of one case (1-D model): bleeding at −change and +change of each
+/// parameter, the rheology scaled over the whole ageing history.
+fn bleeding_rows(
+    case: &CaseModel,
+    spec: &SensitivitySpec,
+    rows: &mut Vec<SensitivityRow>,
+) -> Result<(), UncertaintyError> {
+    let b0 = case.bleed.bleeding_percent(&case.bleeding_source)?;
+    let model_name = format!(
+        "1d {} ({} cells; constant {} = {:.6e})",
+        case.bleed.choice().name(),
+        case.bleed.cells(),
+        case.bleed.constant_name(),
+        case.bleed.constant()
+    );
+    for &(p, change) in &spec.changes {
+        for sign in [-1.0, 1.0] {
+            let f = 1.0 + sign * change / 100.0;
+            let mut scaled = Scaled {
+                inner: &case.bleeding_source,
+                tau_y: 1.0,
+                eta: 1.0,
+                gamma_c: 1.0,
+            };
+            let mut model = case.bleed.clone();
+            match p {
+                Parameter::YieldStress => scaled.tau_y = f,
+                Parameter::PlasticViscosity => scaled.eta = f,
+                Parameter::CriticalShearRate => scaled.gamma_c = f,
+                Parameter::BleedingConstant => {
+                    model = model.with_constant(f * model.constant());
+                }
+            }
+            let b = model.bleeding_percent(&scaled as &dyn AgeingSource)?;
+            rows.push(SensitivityRow {
+                case: case.name.clone(),
+                parameter: p.name(),
+                change_percent: sign * change,
+                output: Output::Bleeding.name(),
+                unit: Output::Bleeding.unit(),
+                base_value: b0,
+                value: b,
+                response_percent: 100.0 * (b / b0 - 1.0),
+                model: model_name.clone(),
+            });
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

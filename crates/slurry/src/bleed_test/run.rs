@@ -297,7 +297,7 @@ pub fn run_bleed<const D: usize>(
         .transpose()?;
     let mut solids = match consolidation.as_ref().zip(scale.as_deref()) {
         Some((p, sc)) => SolidsMotion::Consolidation {
-            flux: RowFlux::new(p, sc, nrows, l0),
+            flux: Box::new(RowFlux::new(p, sc, nrows, l0)),
             l0,
         },
         None => SolidsMotion::Drift {
@@ -379,7 +379,7 @@ fn consolidation_params(
 enum SolidsMotion<'a> {
     /// The consolidation column's face fluxes, in whole grains, on rows of height
     /// `l0` (m).
-    Consolidation { flux: RowFlux<'a>, l0: f64 },
+    Consolidation { flux: Box<RowFlux<'a>>, l0: f64 },
     /// The Kynch drift law with the rheology at the mid-step age.
     Drift {
         drift: StokesDrift,

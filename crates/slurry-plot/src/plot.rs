@@ -707,15 +707,35 @@ impl LineChart {
             .bold_line_style(BLACK.mix(0.15))
             .draw()
             .de()?;
+        let mut any_label = self.draw_references(&mut chart)?;
+        for (i, s) in self.series.iter().enumerate() {
+            any_label |= self.draw_one_series(&mut chart, s, i)?;
+        }
+        if any_label {
+            draw_legend(&mut chart, self.legend)?;
+        }
+        Ok(())
+    }
 
+    /// Whether `y` can be drawn on this chart's y axis.
+    fn shown(&self, y: f64) -> bool {
+        y.is_finite() && (!self.log_y || y > 0.0)
+    }
+
+    /// The dashed horizontal reference lines across the x range; whether any has a label.
+    fn draw_references<'a, DB, Y>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+    ) -> Result<bool>
+    where
+        DB: DrawingBackend + 'a,
+        Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    {
         let (x0, x1) = {
             let r = chart.x_range();
             (r.start, r.end)
         };
-        let log = self.log_y;
-        let shown = |y: f64| y.is_finite() && (!log || y > 0.0);
         let mut any_label = false;
-
         for r in &self.reference {
             let color = BLACK.mix(0.7);
             let style = ShapeStyle::from(&color).stroke_width(2);
@@ -731,89 +751,112 @@ impl LineChart {
                 });
             }
         }
+        Ok(any_label)
+    }
 
-        for (i, s) in self.series.iter().enumerate() {
-            let color = s.color.unwrap_or_else(|| palette(i));
-            let line = ShapeStyle::from(&color).stroke_width(2);
-            let pts: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|&(x, y)| x.is_finite() && shown(y))
-                .collect();
-
-            if let Some(errs) = &s.y_err {
-                let bar = ShapeStyle::from(&color).stroke_width(1);
-                let mut bars = Vec::new();
-                for (&(x, y), &e) in s.points.iter().zip(errs) {
-                    let (lo, hi) = (y - e.abs(), y + e.abs());
-                    if !(x.is_finite() && shown(y) && e.is_finite()) {
-                        continue;
-                    }
-                    let lo = if log && lo <= 0.0 { y / 1e3 } else { lo };
-                    bars.push(PathElement::new(vec![(x, lo), (x, hi)], bar));
-                }
-                chart.draw_series(bars).de()?;
-                let caps: Vec<_> = s
-                    .points
-                    .iter()
-                    .zip(errs)
-                    .filter(|(&(x, y), e)| x.is_finite() && shown(y) && e.is_finite())
-                    .flat_map(|(&(x, y), &e)| {
-                        let lo = y - e.abs();
-                        let lo = if log && lo <= 0.0 { y / 1e3 } else { lo };
-                        [lo, y + e.abs()].map(|end| {
-                            EmptyElement::at((x, end))
-                                + PathElement::new(vec![(-4, 0), (4, 0)], bar)
-                        })
-                    })
-                    .collect();
-                chart.draw_series(caps).de()?;
-            }
-
-            let with_line = matches!(s.style, SeriesStyle::Line | SeriesStyle::LineMarkers);
-            let with_markers = matches!(s.style, SeriesStyle::Markers | SeriesStyle::LineMarkers);
-            if with_line && with_markers {
-                chart
-                    .draw_series(
-                        pts.iter()
-                            .map(|&p| Circle::new(p, 3, ShapeStyle::from(&color).filled())),
-                    )
-                    .de()?;
-            }
-            let ann = if with_line {
-                chart
-                    .draw_series(LineSeries::new(pts.iter().copied(), line))
-                    .de()?
+    /// Series `s` (the `i`-th): its error bars, then its line and/or markers; whether
+    /// it has a legend label.
+    fn draw_one_series<'a, DB, Y>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+        s: &Series,
+        i: usize,
+    ) -> Result<bool>
+    where
+        DB: DrawingBackend + 'a,
+        Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    {
+        let color = s.color.unwrap_or_else(|| palette(i));
+        let line = ShapeStyle::from(&color).stroke_width(2);
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|&(x, y)| x.is_finite() && self.shown(y))
+            .collect();
+        if let Some(errs) = &s.y_err {
+            self.draw_error_bars(chart, &s.points, errs, color)?;
+        }
+        let with_line = matches!(s.style, SeriesStyle::Line | SeriesStyle::LineMarkers);
+        let with_markers = matches!(s.style, SeriesStyle::Markers | SeriesStyle::LineMarkers);
+        if with_line && with_markers {
+            chart
+                .draw_series(
+                    pts.iter()
+                        .map(|&p| Circle::new(p, 3, ShapeStyle::from(&color).filled())),
+                )
+                .de()?;
+        }
+        let ann = if with_line {
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), line))
+                .de()?
+        } else {
+            chart
+                .draw_series(
+                    pts.iter()
+                        .map(|&p| Circle::new(p, 4, ShapeStyle::from(&color).filled())),
+                )
+                .de()?
+        };
+        if s.name.is_empty() {
+            return Ok(false);
+        }
+        ann.label(s.name.as_str()).legend(move |(x, y)| {
+            let path = if with_line {
+                vec![(x, y), (x + 20, y)]
             } else {
-                chart
-                    .draw_series(
-                        pts.iter()
-                            .map(|&p| Circle::new(p, 4, ShapeStyle::from(&color).filled())),
-                    )
-                    .de()?
+                vec![(x + 10, y), (x + 10, y)]
             };
-            if !s.name.is_empty() {
-                any_label = true;
-                ann.label(s.name.as_str()).legend(move |(x, y)| {
-                    let path = if with_line {
-                        vec![(x, y), (x + 20, y)]
-                    } else {
-                        vec![(x + 10, y), (x + 10, y)]
-                    };
-                    EmptyElement::at((0, 0))
-                        + PathElement::new(path, line)
-                        + Circle::new(
-                            (x + 10, y),
-                            if with_markers { 3 } else { 0 },
-                            ShapeStyle::from(&color).filled(),
-                        )
-                });
+            EmptyElement::at((0, 0))
+                + PathElement::new(path, line)
+                + Circle::new(
+                    (x + 10, y),
+                    if with_markers { 3 } else { 0 },
+                    ShapeStyle::from(&color).filled(),
+                )
+        });
+        Ok(true)
+    }
+
+    /// Vertical error bars ± `errs` with caps (on a log axis a bar that would reach
+    /// zero ends at y / 1000).
+    fn draw_error_bars<'a, DB, Y>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+        points: &[(f64, f64)],
+        errs: &[f64],
+        color: RGBColor,
+    ) -> Result<()>
+    where
+        DB: DrawingBackend + 'a,
+        Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    {
+        let log = self.log_y;
+        let bar = ShapeStyle::from(&color).stroke_width(1);
+        let mut bars = Vec::new();
+        for (&(x, y), &e) in points.iter().zip(errs) {
+            let (lo, hi) = (y - e.abs(), y + e.abs());
+            if !(x.is_finite() && self.shown(y) && e.is_finite()) {
+                continue;
             }
+            let lo = if log && lo <= 0.0 { y / 1e3 } else { lo };
+            bars.push(PathElement::new(vec![(x, lo), (x, hi)], bar));
         }
-        if any_label {
-            draw_legend(&mut chart, self.legend)?;
-        }
+        chart.draw_series(bars).de()?;
+        let caps: Vec<_> = points
+            .iter()
+            .zip(errs)
+            .filter(|(&(x, y), e)| x.is_finite() && self.shown(y) && e.is_finite())
+            .flat_map(|(&(x, y), &e)| {
+                let lo = y - e.abs();
+                let lo = if log && lo <= 0.0 { y / 1e3 } else { lo };
+                [lo, y + e.abs()].map(|end| {
+                    EmptyElement::at((x, end)) + PathElement::new(vec![(-4, 0), (4, 0)], bar)
+                })
+            })
+            .collect();
+        chart.draw_series(caps).de()?;
         Ok(())
     }
 }
@@ -974,28 +1017,14 @@ impl Figure for BarChart {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let rows = self.ordered();
-        for r in &rows {
-            let ok = match r.values {
-                BarValues::Single(v) => v.is_finite(),
-                BarValues::Pair { low, high } => low.is_finite() && high.is_finite(),
-            };
-            if !ok {
-                bail!("bar '{}' has a non-finite value", r.label);
-            }
-        }
+        check_finite(&rows)?;
         let n = rows.len().max(1) as i32;
         let values = rows.iter().flat_map(|r| match r.values {
             BarValues::Single(v) => vec![v, 0.0],
             BarValues::Pair { low, high } => vec![low, high, 0.0],
         });
         let (x0, x1) = padded_range(values, 0.08, (-1.0, 1.0));
-        // Room for the longest row label (about 0.6 em per character).
-        let longest = rows
-            .iter()
-            .map(|r| r.label.chars().count())
-            .max()
-            .unwrap_or(0);
-        let label_area = ((longest as f64 * TICK_PX * 0.62) as u32 + 20).clamp(60, self.size.0 / 2);
+        let label_area = label_area_px(&rows, self.size.0);
 
         let mut chart = ChartBuilder::on(root)
             .caption(self.title.as_str(), font(TITLE_PX))
@@ -1028,40 +1057,11 @@ impl Figure for BarChart {
             .draw()
             .de()?;
 
-        let seg = |k: usize| (n - 1 - k as i32, n - k as i32);
-        let rect = |x_from: f64, x_to: f64, k: usize, color: RGBColor| {
-            let (a, b) = seg(k);
-            let mut r = Rectangle::new(
-                [
-                    (x_from, SegmentValue::Exact(a)),
-                    (x_to, SegmentValue::Exact(b)),
-                ],
-                ShapeStyle::from(&color).filled(),
-            );
-            r.set_margin(6, 6, 0, 0);
-            r
-        };
-        let mut singles = Vec::new();
-        // Layer 0 (drawn first) holds the longer bar of a pair, layer 1 the shorter, so the
-        // shorter stays visible when both share a sign.
-        let mut lows: [Vec<BarRect>; 2] = [Vec::new(), Vec::new()];
-        let mut highs: [Vec<BarRect>; 2] = [Vec::new(), Vec::new()];
-        for (k, r) in rows.iter().enumerate() {
-            match r.values {
-                BarValues::Single(v) => {
-                    singles.push(rect(0.0, v, k, if v < 0.0 { NEGATIVE } else { POSITIVE }))
-                }
-                BarValues::Pair { low, high } => {
-                    let (l, h) = if low.abs() >= high.abs() {
-                        (0, 1)
-                    } else {
-                        (1, 0)
-                    };
-                    lows[l].push(rect(0.0, low, k, LOW));
-                    highs[h].push(rect(0.0, high, k, HIGH));
-                }
-            }
-        }
+        let BarLayers {
+            singles,
+            lows,
+            highs,
+        } = bar_layers(&rows, n);
         chart.draw_series(singles).de()?;
         let has_pairs = rows
             .iter()
@@ -1091,6 +1091,83 @@ impl Figure for BarChart {
             draw_legend(&mut chart, LegendPos::LowerRight)?;
         }
         Ok(())
+    }
+}
+
+/// Every bar value is finite (the error names the row).
+fn check_finite(rows: &[&BarRow]) -> Result<()> {
+    for r in rows {
+        let ok = match r.values {
+            BarValues::Single(v) => v.is_finite(),
+            BarValues::Pair { low, high } => low.is_finite() && high.is_finite(),
+        };
+        if !ok {
+            bail!("bar '{}' has a non-finite value", r.label);
+        }
+    }
+    Ok(())
+}
+
+/// Width of the row-label area (px): room for the longest row label (about 0.6 em per
+/// character), within 60 px and half the canvas width `width`.
+fn label_area_px(rows: &[&BarRow], width: u32) -> u32 {
+    let longest = rows
+        .iter()
+        .map(|r| r.label.chars().count())
+        .max()
+        .unwrap_or(0);
+    ((longest as f64 * TICK_PX * 0.62) as u32 + 20).clamp(60, width / 2)
+}
+
+/// The bars of a chart in drawing layers.
+struct BarLayers {
+    /// Bars of single-valued rows.
+    singles: Vec<BarRect>,
+    /// Low and high bars of pairs: layer 0 (drawn first) holds the longer bar of a
+    /// pair, layer 1 the shorter, so the shorter stays visible when both share a sign.
+    lows: [Vec<BarRect>; 2],
+    highs: [Vec<BarRect>; 2],
+}
+
+/// The bars of `rows` (top row first) on `n` row segments: row k sits in segment
+/// n − 1 − k.
+fn bar_layers(rows: &[&BarRow], n: i32) -> BarLayers {
+    let seg = |k: usize| (n - 1 - k as i32, n - k as i32);
+    let rect = |x_from: f64, x_to: f64, k: usize, color: RGBColor| {
+        let (a, b) = seg(k);
+        let mut r = Rectangle::new(
+            [
+                (x_from, SegmentValue::Exact(a)),
+                (x_to, SegmentValue::Exact(b)),
+            ],
+            ShapeStyle::from(&color).filled(),
+        );
+        r.set_margin(6, 6, 0, 0);
+        r
+    };
+    let mut singles = Vec::new();
+    let mut lows: [Vec<BarRect>; 2] = [Vec::new(), Vec::new()];
+    let mut highs: [Vec<BarRect>; 2] = [Vec::new(), Vec::new()];
+    for (k, r) in rows.iter().enumerate() {
+        match r.values {
+            BarValues::Single(v) => {
+                singles.push(rect(0.0, v, k, if v < 0.0 { NEGATIVE } else { POSITIVE }))
+            }
+            BarValues::Pair { low, high } => {
+                let (l, h) = if low.abs() >= high.abs() {
+                    (0, 1)
+                } else {
+                    (1, 0)
+                };
+                lows[l].push(rect(0.0, low, k, LOW));
+                highs[h].push(rect(0.0, high, k, HIGH));
+            }
+        }
+    }
+    BarLayers {
+        singles,
+        lows,
+        highs,
     }
 }
 

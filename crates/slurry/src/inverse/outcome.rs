@@ -14,7 +14,7 @@ pub enum InverseError {
     /// A forward run failed.
     #[error(transparent)]
     Forward(#[from] ForwardError),
-    /// The spread did not decrease with τy (beyond [`InverseOptions::monotone_slack_rel`]).
+    /// The spread did not decrease with τy (beyond [`InverseOptions::monotone_slack_rel`](super::InverseOptions::monotone_slack_rel)).
     #[error("{case} at {age_min} min: the simulated spread is not monotone decreasing in the yield stress: τy = {tau_lo_pa:.4} Pa gives {spread_lo_mm:.1} mm but the larger τy = {tau_hi_pa:.4} Pa gives {spread_hi_mm:.1} mm (η = {eta_pa_s} Pa·s); cannot bracket the measured {target_mm:.1} mm")]
     NotMonotone {
         /// Case.

@@ -96,6 +96,18 @@ impl Synthetic {
     }
 }
 
+/// `invert` with the default options, no fine pass and an in-memory cache.
+fn invert_in_memory(m: &dyn FlowModel, t: Target) -> InverseResult {
+    invert(
+        &t,
+        m,
+        None,
+        &RunCache::in_memory(),
+        &InverseOptions::default(),
+    )
+    .unwrap()
+}
+
 fn target(spread_mm: f64, stop: Option<f64>) -> Target {
     Target {
         case: "Case-X".into(),
@@ -222,14 +234,7 @@ fn stepwise_spread_stops_at_the_resolution_and_says_so() {
 #[test]
 fn spread_only_target_keeps_eta() {
     let m = Synthetic::new();
-    let r = invert(
-        &target(200.0, None),
-        &m,
-        None,
-        &RunCache::in_memory(),
-        &InverseOptions::default(),
-    )
-    .unwrap();
+    let r = invert_in_memory(&m, target(200.0, None));
     assert_eq!(r.eta_status, EtaStatus::NoTarget);
     assert_eq!(r.plastic_viscosity_pa_s, 0.3);
     assert!(r.spread_converged);
@@ -241,14 +246,7 @@ fn insensitive_stop_time_is_reported_not_faked() {
     let mut m = Synthetic::new();
     m.a = 0.0; // the stop time does not depend on η
     m.t0 = 0.25;
-    let r = invert(
-        &target(230.0, Some(0.35)),
-        &m,
-        None,
-        &RunCache::in_memory(),
-        &InverseOptions::default(),
-    )
-    .unwrap();
+    let r = invert_in_memory(&m, target(230.0, Some(0.35)));
     assert!(
         matches!(r.eta_status, EtaStatus::Insensitive { .. }),
         "{:?}",
@@ -263,14 +261,7 @@ fn insensitive_stop_time_is_reported_not_faked() {
 fn unreachable_stop_time_is_out_of_range() {
     let m = Synthetic::new();
     // 0.25 + 0.05 ln(10/0.1) = 0.48 s at the upper bound: 0.9 s is unreachable.
-    let r = invert(
-        &target(230.0, Some(0.9)),
-        &m,
-        None,
-        &RunCache::in_memory(),
-        &InverseOptions::default(),
-    )
-    .unwrap();
+    let r = invert_in_memory(&m, target(230.0, Some(0.9)));
     assert!(
         matches!(r.eta_status, EtaStatus::OutOfRange { .. }),
         "{:?}",

@@ -108,6 +108,9 @@ pub struct DriftStepper<const D: usize> {
     id_at_site: Vec<u32>,
     /// Site offsets within the local-fraction radius (self excluded; `sphere`).
     offsets: Vec<[i64; D]>,
+    /// Horizontal neighbour offsets (±1 along each horizontal axis): where a grain
+    /// goes when the site straight below (above) holds no water.
+    side: Vec<[i64; D]>,
     /// `row` neighbourhood (else `sphere`).
     by_row: bool,
     /// `row`: grains owed across the face below each row, per solid phase (cement,
@@ -168,6 +171,7 @@ impl<const D: usize> DriftStepper<D> {
                         dims,
                         id_at_site,
                         offsets,
+                        side: Self::side_offsets(),
                         by_row: neighbourhood == FractionNeighbourhood::Row,
                         face_acc: vec![[0.0; 2]; dims[D - 1]],
                         steps: 0,
@@ -331,7 +335,7 @@ impl<const D: usize> DriftStepper<D> {
         index_of_id: &[usize],
         step: &SiteStep,
         stats: &mut DriftStepStats,
-    ) -> Vec<(usize, [usize; D])> {
+    ) -> Movers<D> {
         let rho_f = step.cfg.water_density_kg_m3;
         let weight = step.cfg.solids_buoyant_weight_n_m3();
         let mut movers = Vec::new();
@@ -472,7 +476,7 @@ impl<const D: usize> DriftStepper<D> {
         if let Some(j) = water(&straight) {
             return Some(j);
         }
-        let side = Self::side_offsets();
+        let side = &self.side;
         if side.is_empty() {
             return None;
         }

@@ -7,7 +7,7 @@ use super::eta_search::{predict_tau, solve_eta, EtaSolve};
 use super::evaluator::Evaluator;
 use super::forward::{FlowModel, Forward};
 use super::options::{InverseOptions, Target};
-use super::outcome::{EtaStatus, InverseError, InverseResult};
+use super::outcome::{EtaStatus, InverseError, InverseResult, RunRecord};
 use super::tau_search::{solve_tau, TauSolve};
 
 /// Invert one target on `coarse` and, if given, refine on `fine`. Every forward run goes
@@ -156,7 +156,7 @@ fn assemble(
     ts: &TauSolve,
     es: EtaSolve,
     slope_tau: f64,
-    runs: Vec<super::outcome::RunRecord>,
+    runs: Vec<RunRecord>,
 ) -> InverseResult {
     let f = es.f;
     let spread_residual_rel = (f.spread_m - target.spread_m) / target.spread_m;

@@ -791,9 +791,9 @@ fn emulator_predict_is_similar_in_density_and_refuses_what_it_does_not_cover() {
         ],
         &d,
     );
-    assert_at(&v, &["spread_mm"], 233.64518442998278, 1e-9);
-    assert_at(&v, &["spread_std_mm"], 2.4007644100664876, 1e-9);
-    assert_at(&v, &["stop_time_s"], 0.26210806497663847, 1e-9);
+    assert_at(&v, &["spread_mm"], 231.53227204653825, 1e-9);
+    assert_at(&v, &["spread_std_mm"], 2.8029925060526466, 1e-9);
+    assert_at(&v, &["stop_time_s"], 0.2573336334643826, 1e-9);
     // The same τy/ρ and η/ρ at 1500 kg/m³: the same point of the design.
     let d2 = tmp("emulator-predict-1500");
     let f = 1500.0 / 1191.0;
@@ -863,9 +863,9 @@ fn invert_on_the_emulator_is_a_posterior_with_yield_stress_rising_with_age() {
     let entries = v["entries"].as_array().unwrap();
     assert_eq!(entries.len(), 5);
     let want = [
-        ("Case-1", 0.0, 13.219272558258883, 0.9580305320190219),
-        ("Case-1", 60.0, 20.74906971848991, 1.9931097420450534),
-        ("Case-2", 60.0, 89.47224948205954, 3.0257277645299783),
+        ("Case-1", 0.0, 13.142926279587826, 0.8809790238922287),
+        ("Case-1", 60.0, 19.66401841727626, 2.0170778079002867),
+        ("Case-2", 60.0, 119.24129479591663, 1.1359154249834327),
     ];
     for (case, age, ty, eta) in want {
         let e = entries

@@ -39,7 +39,7 @@ struct BuildArgs {
     /// Run only shard K of N (1-based, round-robin over the design index), e.g. 2/3.
     #[arg(long, value_name = "K/N", default_value = "1/1")]
     shard: String,
-    /// Number of design points (default: the spec's, 48). The design is nested: the
+    /// Number of design points (default: the spec's, 64). The design is nested: the
     /// first n points of a larger design are the design of n points.
     #[arg(long, value_name = "N")]
     points: Option<usize>,

@@ -43,19 +43,20 @@ pub struct DesignSpec {
     pub plastic_viscosity_min_pa_s: f64,
     /// Upper end of the plastic viscosity range (Pa·s, default 5).
     pub plastic_viscosity_max_pa_s: f64,
-    /// Number of design points (default 48; at least 6: the 4 corners and 2 Sobol points).
+    /// Number of design points (default 64, the built-in design's; at least 6: the 4
+    /// corners and 2 Sobol points).
     pub points: usize,
 }
 
 impl Default for DesignSpec {
-    /// τy 1–400 Pa, η 0.01–5 Pa·s (issue 16's range), 48 points.
+    /// τy 1–400 Pa, η 0.01–5 Pa·s (issue 16's range), 64 points (the built-in design).
     fn default() -> Self {
         Self {
             yield_stress_min_pa: 1.0,
             yield_stress_max_pa: 400.0,
             plastic_viscosity_min_pa_s: 0.01,
             plastic_viscosity_max_pa_s: 5.0,
-            points: 48,
+            points: 64,
         }
     }
 }
@@ -339,7 +340,7 @@ mod tests {
     fn design_starts_with_corners_then_sobol_in_log_space() {
         let spec = DesignSpec::default();
         let p = design_points(&spec);
-        assert_eq!(p.len(), 48);
+        assert_eq!(p.len(), 64);
         assert_eq!(
             (p[0].yield_stress_pa, p[0].plastic_viscosity_pa_s),
             (1.0, 0.01)
@@ -373,10 +374,10 @@ mod tests {
     #[test]
     fn design_is_nested() {
         let big = design_points(&DesignSpec {
-            points: 64,
+            points: 96,
             ..DesignSpec::default()
         });
-        for n in [6, 16, 24, 48] {
+        for n in [6, 16, 24, 48, 64] {
             let small = design_points(&DesignSpec {
                 points: n,
                 ..DesignSpec::default()
@@ -388,7 +389,7 @@ mod tests {
     #[test]
     fn shards_partition_the_design() {
         let p = design_points(&DesignSpec::default());
-        for n in [1, 3, 5, 48, 50] {
+        for n in [1, 3, 5, 64, 70] {
             let mut all: Vec<DesignPoint> = Vec::new();
             for k in 1..=n {
                 let s = shard(&p, k, n).unwrap();

@@ -174,11 +174,11 @@ mod tests {
         // The values of the CLI test `emulator_predict_is_similar_in_density_…`.
         let s = emulator_predict(&e, &source, (20.0, 1.0, 1191.0)).unwrap();
         assert!(
-            (s.spread_mm / 233.64518442998278 - 1.0).abs() < 1e-9,
+            (s.spread_mm / 231.53227204653825 - 1.0).abs() < 1e-9,
             "{}",
             s.spread_mm
         );
-        assert!((s.stop_time_s / 0.26210806497663847 - 1.0).abs() < 1e-9);
+        assert!((s.stop_time_s / 0.2573336334643826 - 1.0).abs() < 1e-9);
         let err = emulator_predict(&e, &source, (1000.0, 1.0, 1191.0)).unwrap_err();
         assert!(
             err.to_string().contains("outside the emulator's range"),
@@ -189,26 +189,26 @@ mod tests {
             .to_string()
             .starts_with("reading the design /nonexistent-design"));
         let loo = emulator_loo(&e, &source);
-        // The 2 mm design, all 48 points; the LOO errors of docs/emulator.md (recorded,
+        // The 2 mm design, all 64 points; the LOO errors of docs/emulator.md (recorded,
         // 1e-9: deterministic arithmetic on the design's data).
-        assert_eq!(loo.runs + loo.censored_runs, 48);
+        assert_eq!(loo.runs + loo.censored_runs, 64);
         for (what, got, want) in [
             (
                 "spread RMS %",
                 loo.spread_rms_error_percent,
-                1.9179458729849148,
+                1.5305434065917336,
             ),
             (
                 "spread max %",
                 loo.spread_max_error_percent,
-                6.1229023045517135,
+                5.328377889708169,
             ),
             (
                 "stop RMS s",
                 loo.stop_time_rms_error_s,
-                0.016994190455640306,
+                0.021211579981487372,
             ),
-            ("stop max s", loo.stop_time_max_error_s, 0.09540471351165858),
+            ("stop max s", loo.stop_time_max_error_s, 0.10691727126211137),
         ] {
             assert!((got / want - 1.0).abs() < 1e-9, "{what}: {got}");
         }

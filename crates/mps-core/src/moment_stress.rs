@@ -36,14 +36,23 @@ pub const MAX_DEVIATION: f64 = 0.5;
 /// Most monomials of degree 4 (3-D: 15).
 const MAX_TERMS: usize = 15;
 
+/// Most monomials of degree 8 (3-D: 45).
+const MAX_TERMS8: usize = 45;
+
 /// Coefficients a_α of one particle's quartic c_i(e), in [`monomials`] order.
 pub type Quartic = [f64; MAX_TERMS];
 
 /// The exponent vectors α (|α| = 4) of the monomials of degree 4 in D variables.
 pub fn monomials<const D: usize>() -> Vec<[u8; D]> {
+    monomials_of_degree(4)
+}
+
+/// The exponent vectors α with |α| = `deg` in D variables, the first exponent largest
+/// first.
+fn monomials_of_degree<const D: usize>(deg: u8) -> Vec<[u8; D]> {
     let mut out = Vec::new();
     let mut a = [0u8; D];
-    fill(&mut out, &mut a, 0, 4);
+    fill(&mut out, &mut a, 0, deg);
     out
 }
 
@@ -59,16 +68,98 @@ fn fill<const D: usize>(out: &mut Vec<[u8; D]>, a: &mut [u8; D], k: usize, left:
     }
 }
 
-/// e^α.
-#[inline]
-fn power<const D: usize>(e: &Vector<D>, alpha: &[u8; D]) -> f64 {
-    let mut p = 1.0;
-    for k in 0..D {
-        for _ in 0..alpha[k] {
-            p *= e[k];
+/// The monomials of the quartics (degree 4) and of their products (degree 8), evaluated
+/// at a direction from per-axis power tables: e^α = Π_k e_k^α_k is D − 1 products of
+/// table entries instead of |α| multiplications in loops.
+#[derive(Clone, Debug)]
+pub struct Basis<const D: usize> {
+    mono: Vec<[u8; D]>,
+    mono8: Vec<[u8; D]>,
+    /// Index in `mono8` of e^(α_p + α_q), row-major over the degree-4 monomials.
+    product: Vec<u8>,
+}
+
+impl<const D: usize> Default for Basis<D> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const D: usize> Basis<D> {
+    /// The bases of D variables.
+    pub fn new() -> Self {
+        let mono = monomials_of_degree::<D>(4);
+        let mono8 = monomials_of_degree::<D>(8);
+        let product = mono
+            .iter()
+            .flat_map(|a| {
+                let mono8 = &mono8;
+                mono.iter().map(move |b| {
+                    let s: [u8; D] = std::array::from_fn(|k| a[k] + b[k]);
+                    mono8.iter().position(|m| *m == s).expect("degree 8") as u8
+                })
+            })
+            .collect();
+        Self {
+            mono,
+            mono8,
+            product,
         }
     }
-    p
+
+    /// Number of degree-4 monomials (2-D: 5, 3-D: 15).
+    pub fn len(&self) -> usize {
+        self.mono.len()
+    }
+
+    /// Whether the basis is empty (never: D ≥ 1).
+    pub fn is_empty(&self) -> bool {
+        self.mono.is_empty()
+    }
+
+    /// The degree-4 monomials e^α at `e` (the first [`len`](Self::len) entries).
+    #[inline]
+    pub fn values(&self, e: &Vector<D>) -> Quartic {
+        let p = powers::<D, 5>(e);
+        let mut v = [0.0; MAX_TERMS];
+        for (t, a) in self.mono.iter().enumerate() {
+            v[t] = (1..D).fold(p[0][a[0] as usize], |acc, k| acc * p[k][a[k] as usize]);
+        }
+        v
+    }
+
+    /// The degree-8 monomials at `e`.
+    #[inline]
+    fn values8(&self, e: &Vector<D>) -> [f64; MAX_TERMS8] {
+        let p = powers::<D, 9>(e);
+        let mut v = [0.0; MAX_TERMS8];
+        for (t, a) in self.mono8.iter().enumerate() {
+            v[t] = (1..D).fold(p[0][a[0] as usize], |acc, k| acc * p[k][a[k] as usize]);
+        }
+        v
+    }
+
+    /// c(e) = Σ_α q_α e^α from the monomial values `v` of [`values`](Self::values).
+    #[inline]
+    pub fn eval(&self, q: &Quartic, v: &Quartic) -> f64 {
+        let mut c = 0.0;
+        for t in 0..self.mono.len() {
+            c += q[t] * v[t];
+        }
+        c
+    }
+}
+
+/// e_k^0 ..= e_k^(N−1) for each axis k.
+#[inline]
+fn powers<const D: usize, const N: usize>(e: &Vector<D>) -> [[f64; N]; D] {
+    std::array::from_fn(|k| {
+        let mut p = [1.0; N];
+        for m in 1..N {
+            p[m] = p[m - 1] * e[k];
+        }
+        p
+    })
 }
 
 /// The coefficient of e^α in (e·e)² = (Σ e_k²)²: 2!/Π (α_k/2)! for even α, else 0.
@@ -101,12 +192,6 @@ pub fn isotropic<const D: usize>(c: f64) -> Quartic {
     q
 }
 
-/// c_i(e) of quartic `q` at unit direction `e`.
-#[inline]
-pub fn eval<const D: usize>(q: &Quartic, mono: &[[u8; D]], e: &Vector<D>) -> f64 {
-    mono.iter().zip(q).map(|(a, &c)| c * power(e, a)).sum()
-}
-
 /// The quartic of every particle with `active(i)`, over the neighbours with `include(j)`
 /// within `re`; `c` is the lattice constant (d+2)·2d/(λ n0). Inactive particles and
 /// rejected fits get the isotropic quartic of c.
@@ -117,10 +202,10 @@ pub fn quartics<const D: usize>(
     include: impl Fn(usize) -> bool + Sync,
     active: impl Fn(usize) -> bool + Sync,
 ) -> Vec<Quartic> {
-    let mono = monomials::<D>();
-    let n = mono.len();
+    let basis = Basis::<D>::new();
+    let (n, n8) = (basis.mono.len(), basis.mono8.len());
     let iso = isotropic::<D>(c);
-    let rhs: Vec<f64> = mono.iter().map(iso4).collect();
+    let rhs: Vec<f64> = basis.mono.iter().map(iso4).collect();
     (0..st.len())
         .into_par_iter()
         .with_min_len(MIN_LEN)
@@ -128,27 +213,23 @@ pub fn quartics<const D: usize>(
             if !active(i) {
                 return iso;
             }
-            let mut m = [[0.0; MAX_TERMS]; MAX_TERMS];
-            let mut pw = [0.0; MAX_TERMS];
+            // The moment matrix ½ Σ w r² e^(α_p + α_q), from the eighth moments.
+            let mut m8 = [0.0; MAX_TERMS8];
             st.pairs(i, re, |j, x, r| {
                 if !include(j) {
                     return;
                 }
                 let e: Vector<D> = std::array::from_fn(|k| x[k] / r);
                 let f = 0.5 * weight(r, re) * r * r;
-                for (t, a) in mono.iter().enumerate() {
-                    pw[t] = power(&e, a);
-                }
-                for p in 0..n {
-                    let fp = f * pw[p];
-                    for q in p..n {
-                        m[p][q] += fp * pw[q];
-                    }
+                let v = basis.values8(&e);
+                for t in 0..n8 {
+                    m8[t] += f * v[t];
                 }
             });
+            let mut m = [[0.0; MAX_TERMS]; MAX_TERMS];
             for p in 0..n {
-                for q in 0..p {
-                    m[p][q] = m[q][p];
+                for q in 0..n {
+                    m[p][q] = m8[basis.product[p * n + q] as usize];
                 }
             }
             let mut b = [0.0; MAX_TERMS];
@@ -167,7 +248,7 @@ pub fn quartics<const D: usize>(
                 b[p] += eps * scale * iso_q[p];
             }
             match solve_small(&mut m, &mut b, n) {
-                Some(a) if within(st, i, re, &include, &a, &mono, c) => a,
+                Some(a) if within(st, i, re, &include, &a, &basis, c) => a,
                 _ => iso,
             }
         })
@@ -182,14 +263,14 @@ fn within<const D: usize>(
     re: f64,
     include: &impl Fn(usize) -> bool,
     a: &Quartic,
-    mono: &[[u8; D]],
+    basis: &Basis<D>,
     c: f64,
 ) -> bool {
     let mut ok = true;
     st.pairs(i, re, |j, x, r| {
         if include(j) {
             let e: Vector<D> = std::array::from_fn(|k| x[k] / r);
-            ok &= (eval(a, mono, &e) / c - 1.0).abs() <= MAX_DEVIATION;
+            ok &= (basis.eval(a, &basis.values(&e)) / c - 1.0).abs() <= MAX_DEVIATION;
         }
     });
     ok
@@ -207,7 +288,17 @@ mod tests {
         // (e·e)² = 1 on unit vectors.
         let q = isotropic::<3>(2.5);
         let e = [0.36, 0.48, 0.8];
-        assert!((eval(&q, &monomials::<3>(), &e) - 2.5).abs() < 1e-12);
+        let basis = Basis::<3>::new();
+        assert!((basis.eval(&q, &basis.values(&e)) - 2.5).abs() < 1e-12);
+        // e^(α_p + α_q) = e^α_p e^α_q.
+        let (v4, v8) = (basis.values(&e), basis.values8(&e));
+        for p in 0..15 {
+            for q in 0..15 {
+                let s = v8[basis.product[p * 15 + q] as usize];
+                assert!((s - v4[p] * v4[q]).abs() < 1e-15, "{p} {q}");
+            }
+        }
+        assert_eq!(Basis::<2>::new().mono8.len(), 9);
         assert_eq!(iso4(&[4u8, 0, 0]), 3.0);
         assert_eq!(iso4(&[2u8, 2, 0]), 1.0);
         assert_eq!(iso4(&[2u8, 1, 1]), 0.0);
@@ -236,13 +327,13 @@ mod tests {
         };
         let c = 4.0 * k.std_lap_norm::<2>();
         let q = quartics(&st, 2.1, c, |_| true, |i| i == 24);
-        let mono = monomials::<2>();
+        let basis = Basis::<2>::new();
         let apply = |u: &dyn Fn(&Vector<2>) -> Vector<2>, corrected: bool| {
             let mut f = [0.0; 2];
             st.pairs(24, 2.1, |j, x, r| {
                 let e = [x[0] / r, x[1] / r];
                 let cij = if corrected {
-                    eval(&q[24], &mono, &e)
+                    basis.eval(&q[24], &basis.values(&e))
                 } else {
                     c
                 };

@@ -29,13 +29,15 @@
 //!
 //! **Matrix.** The quadratic form is ½ Σ_ij b_ij ((u_j − u_i)·e_ij)² + Σ_i (ρ_i/Δt)|u_i|²
 //! (plus the positive wall terms), so the D·n × D·n matrix is symmetric positive definite
-//! for any μ ratio and Δt. It is stored as a scalar CSR with the D components of each
-//! particle interleaved (unknown D·row + k) and solved by CG with Jacobi, or the
-//! two-level preconditioner with one aggregate per cell and component.
+//! for any μ ratio and Δt. Its off-diagonal blocks are rank one, so it is stored by its
+//! pairs ([`crate::linalg::PairMatrix`]: a column and √b e a pair, the D × D diagonal
+//! blocks apart) with the D components of each particle interleaved (unknown D·row + k),
+//! and solved by CG with Jacobi, or the two-level preconditioner with one aggregate per
+//! cell and component.
 
 use crate::kernel::weight;
 use crate::linalg::{CgParams, RowMap, SolveWorkspace, SolverError};
-use crate::moment_stress::{eval, Quartic};
+use crate::moment_stress::{Basis, Quartic};
 use crate::operators::{LaplacianCoef, Stencil};
 use crate::params::{LaplacianKind, ViscousParams, WallSlip};
 use crate::particles::Kind;
@@ -96,8 +98,8 @@ struct StressCouplings<'a, const D: usize> {
     mu_wall: Vec<f64>,
     /// Moment-corrected quartics c_i(e) per particle slot (`moment_corrected`).
     quartics: Option<Vec<Quartic>>,
-    /// Their monomials.
-    mono: Vec<[u8; D]>,
+    /// Their monomial basis.
+    basis: Basis<D>,
 }
 
 impl<'a, const D: usize> StressCouplings<'a, D> {
@@ -132,7 +134,7 @@ impl<'a, const D: usize> StressCouplings<'a, D> {
             wall_gap,
             mu_wall,
             quartics,
-            mono: crate::moment_stress::monomials::<D>(),
+            basis: Basis::new(),
         }
     }
 
@@ -164,9 +166,10 @@ impl<'a, const D: usize> StressCouplings<'a, D> {
             let a = match &self.quartics {
                 None => scale * self.coef.at(r),
                 Some(q) => {
-                    let ci = eval(&q[i], &self.mono, &e);
+                    let v = self.basis.values(&e);
+                    let ci = self.basis.eval(&q[i], &v);
                     let c = if fluid {
-                        0.5 * (ci + eval(&q[j], &self.mono, &e))
+                        0.5 * (ci + self.basis.eval(&q[j], &v))
                     } else {
                         ci
                     };
@@ -188,32 +191,32 @@ impl<'a, const D: usize> StressCouplings<'a, D> {
         });
     }
 
-    /// The D rows D·row + k of each particle in one pass over its pairs: each row's D
-    /// diagonal-block entries first, then −b e_k e_m per fluid neighbour and component m.
+    /// Each particle's diagonal block (ρ/Δt) I + Σ_j b e eᵀ and its fluid pairs
+    /// (b_ij, e_ij), in one pass over its pairs, into the workspace's [`PairMatrix`]
+    /// (the off-diagonal blocks −b e eᵀ are never stored).
+    ///
+    /// [`PairMatrix`]: crate::linalg::PairMatrix
     fn assemble(&self, work: &mut SolveWorkspace) {
         let (input, rows) = (self.input, self.rows);
-        work.assemble_grouped(D * rows.len(), D, |row, bufs| {
+        work.assemble_pairs(rows.len(), D, |row, w| {
             let i = rows.slot(row);
             let mut diag = [[0.0; D]; D];
-            for (k, buf) in bufs.iter_mut().enumerate() {
-                diag[k][k] = input.density[i] / input.dt;
-                buf.extend((0..D).map(|m| ((D * row + m) as u32, 0.0)));
+            for (k, d) in diag.iter_mut().enumerate() {
+                d[k] = input.density[i] / input.dt;
             }
             self.couplings(row, false, |j, b, e, fluid| {
-                let col = if fluid { rows.row(j) } else { None };
-                for (k, buf) in bufs.iter_mut().enumerate() {
-                    let bk = b * e[k];
+                for k in 0..D {
                     for m in 0..D {
-                        diag[k][m] += bk * e[m];
-                    }
-                    if let Some(col) = col {
-                        buf.extend((0..D).map(|m| (D as u32 * col + m as u32, -bk * e[m])));
+                        diag[k][m] += b * e[k] * e[m];
                     }
                 }
+                if let Some(col) = rows.row(j).filter(|_| fluid) {
+                    w.pair(col, b, e);
+                }
             });
-            for (k, buf) in bufs.iter_mut().enumerate() {
+            for k in 0..D {
                 for m in 0..D {
-                    buf[m].1 = diag[k][m];
+                    *w.diag(k, m) = diag[k][m];
                 }
             }
         });

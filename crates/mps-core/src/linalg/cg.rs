@@ -6,7 +6,8 @@
 //! ([`Preconditioner::update`]). Every reduction is a sum of per-chunk partial sums in
 //! chunk order, so the result does not depend on the thread count.
 
-use super::csr::{dot, reserve_total, CsrMatrix, CHUNK};
+use super::csr::{dot, reserve_total, CHUNK};
+use super::operator::{product, Operator};
 use super::precond::{Preconditioner, Update};
 use rayon::prelude::*;
 use thiserror::Error;
@@ -92,8 +93,8 @@ pub struct CgWorkspace {
 
 /// Solve A x = b for SPD `a` by CG preconditioned with `m` (set up for `a`), starting
 /// from `x` (warm start).
-pub fn cg<P: Preconditioner + ?Sized>(
-    a: &CsrMatrix,
+pub fn cg<A: Operator, P: Preconditioner + ?Sized>(
+    a: &A,
     b: &[f64],
     x: &mut [f64],
     params: &CgParams,
@@ -126,8 +127,8 @@ pub(super) struct Lane {
 impl Lane {
     /// ‖b‖, r = b − A x, z = M⁻¹ r and the checks before the first iteration (a zero
     /// right-hand side gives x = 0 at once).
-    pub(super) fn start<P: Preconditioner + ?Sized>(
-        a: &CsrMatrix,
+    pub(super) fn start<A: Operator, P: Preconditioner + ?Sized>(
+        a: &A,
         b: &[f64],
         x: &mut [f64],
         params: &CgParams,
@@ -268,8 +269,8 @@ fn zeroed(v: &mut Vec<f64>, n: usize) {
 }
 
 /// r = b − A x and z = M⁻¹ r (q zeroed for the first recurrence).
-fn initial_residual<P: Preconditioner + ?Sized>(
-    a: &CsrMatrix,
+fn initial_residual<A: Operator, P: Preconditioner + ?Sized>(
+    a: &A,
     b: &[f64],
     x: &[f64],
     m: &mut P,
@@ -279,7 +280,7 @@ fn initial_residual<P: Preconditioner + ?Sized>(
     for v in [&mut *r, &mut *z, &mut *q] {
         zeroed(v, n);
     }
-    a.spmv(x, r);
+    product(a, x, r);
     r.par_iter_mut()
         .zip(b.par_iter())
         .for_each(|(ri, bi)| *ri = bi - *ri);
@@ -287,20 +288,25 @@ fn initial_residual<P: Preconditioner + ?Sized>(
 }
 
 /// The first pass of an iteration: p = z + βp, q = A p = A z + βq, and pᵀq.
-pub(super) fn direction(a: &CsrMatrix, z: &[f64], beta: f64, p: &mut [f64], q: &mut [f64]) -> f64 {
+pub(super) fn direction<A: Operator>(
+    a: &A,
+    z: &[f64],
+    beta: f64,
+    p: &mut [f64],
+    q: &mut [f64],
+) -> f64 {
     let pq_parts: Vec<f64> = q
         .par_chunks_mut(CHUNK)
         .zip(p.par_chunks_mut(CHUNK))
-        .zip(a.blocks.par_iter())
         .enumerate()
-        .map(|(c, ((qc, pc), blk))| {
+        .map(|(c, (qc, pc))| {
             let base = c * CHUNK;
             let mut acc = 0.0;
-            for o in 0..qc.len() {
-                qc[o] = blk.row_dot(o, z) + beta * qc[o];
+            a.chunk_product(c, z, |o, az| {
+                qc[o] = az + beta * qc[o];
                 pc[o] = z[base + o] + beta * pc[o];
                 acc += qc[o] * pc[o];
-            }
+            });
             acc
         })
         .collect();
@@ -312,6 +318,7 @@ mod tests {
     use super::*;
     use crate::linalg::precond::{Aggregates, Jacobi, TwoLevel};
     use crate::linalg::system::SolveWorkspace;
+    use crate::linalg::CsrMatrix;
 
     /// Run `f` in a pool of `threads` rayon threads.
     fn on_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {

@@ -5,6 +5,7 @@
 //! All reductions are computed over fixed chunks of [`CHUNK`] rows whose partial sums are
 //! added in chunk order, so results are bit-identical for any number of rayon threads.
 
+use super::operator::Operator;
 use rayon::prelude::*;
 
 /// Rows per chunk in parallel loops and reductions (fixed: determinism does not depend on
@@ -144,6 +145,31 @@ impl CsrMatrix {
                     *yi = b.row_dot(o, x);
                 }
             });
+    }
+}
+
+impl Operator for CsrMatrix {
+    fn n(&self) -> usize {
+        self.n
+    }
+
+    #[inline]
+    fn chunk_product(&self, c: usize, x: &[f64], mut f: impl FnMut(usize, f64)) {
+        let b = &self.blocks[c];
+        for o in 0..b.row_ptr.len() - 1 {
+            f(o, b.row_dot(o, x));
+        }
+    }
+
+    fn row_entries(&self, i: usize, mut f: impl FnMut(u32, f64)) {
+        let (cols, vals) = self.row(i);
+        for (&c, &v) in cols.iter().zip(vals) {
+            f(c, v);
+        }
+    }
+
+    fn diagonal_into(&self, d: &mut Vec<f64>) {
+        CsrMatrix::diagonal_into(self, d);
     }
 }
 

@@ -11,6 +11,8 @@
 pub mod cg;
 pub mod csr;
 pub mod lockstep;
+pub mod operator;
+pub mod pair_matrix;
 pub mod precond;
 pub mod system;
 #[cfg(test)]
@@ -20,5 +22,7 @@ pub use cg::{cg, CgInfo, CgParams, CgWorkspace, SolverError};
 pub use csr::{dot, CsrBlock, CsrMatrix, CHUNK};
 pub(crate) use csr::{grow_by_eighth, refill_blocks};
 pub use lockstep::{cg_lockstep, System, MAX_SYSTEMS};
+pub use operator::{product, Operator};
+pub use pair_matrix::{NodeWriter, PairMatrix};
 pub use precond::{Aggregates, Jacobi, Preconditioner, TwoLevel};
 pub use system::{RowMap, SolveWorkspace};

@@ -5,6 +5,8 @@
 use super::cg::{cg, CgInfo, CgParams, CgWorkspace, SolverError};
 use super::csr::CsrMatrix;
 use super::lockstep::{cg_lockstep, System, MAX_SYSTEMS};
+use super::operator::Operator;
+use super::pair_matrix::{NodeWriter, PairMatrix};
 use super::precond::{Aggregates, Jacobi, Preconditioner, TwoLevel};
 
 /// The unknowns of a linear system as a subset of the particle slots: row r is slot
@@ -64,6 +66,14 @@ impl RowMap {
     }
 }
 
+/// Which storage the last assembly filled.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum Stored {
+    #[default]
+    Csr,
+    Pairs,
+}
+
 /// Which preconditioner [`SolveWorkspace::precondition`] sets up.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 enum Active {
@@ -77,11 +87,16 @@ enum Active {
 /// one, so a step allocates (and page-faults) nothing for them once the sizes have
 /// settled, and holds one matrix at a time. Results do not depend on it.
 ///
-/// Use: [`assemble`](Self::assemble), then [`precondition`](Self::precondition), then one
-/// or more [`solve`](Self::solve)s with that matrix.
+/// Use: [`assemble`](Self::assemble) (a scalar CSR) or
+/// [`assemble_pairs`](Self::assemble_pairs) (a [`PairMatrix`]), then
+/// [`precondition`](Self::precondition), then one or more [`solve`](Self::solve)s with
+/// that matrix. The two storages are kept apart, so a step that solves a pair system and
+/// a CSR one reuses both.
 #[derive(Clone, Debug, Default)]
 pub struct SolveWorkspace {
     matrix: CsrMatrix,
+    pairs: PairMatrix,
+    stored: Stored,
     /// CG vectors of each right-hand side (one per velocity component).
     cg: [CgWorkspace; MAX_SYSTEMS],
     jacobi: Jacobi,
@@ -99,6 +114,7 @@ impl SolveWorkspace {
     /// Assemble an `n`-row matrix into the reused storage ([`CsrMatrix::assemble`]).
     pub fn assemble(&mut self, n: usize, row: impl Fn(usize, &mut Vec<(u32, f64)>) + Sync) {
         self.matrix.assemble(n, row);
+        self.stored = Stored::Csr;
     }
 
     /// Assemble a matrix of `group` interleaved rows per node into the reused storage
@@ -110,6 +126,63 @@ impl SolveWorkspace {
         rows: impl Fn(usize, &mut [Vec<(u32, f64)>]) + Sync,
     ) {
         self.matrix.assemble_grouped(n, group, rows);
+        self.stored = Stored::Csr;
+    }
+
+    /// Assemble a [`PairMatrix`] of `nodes` nodes with `d` components each into the
+    /// reused storage ([`PairMatrix::assemble`]).
+    pub fn assemble_pairs(
+        &mut self,
+        nodes: usize,
+        d: usize,
+        fill: impl Fn(usize, &mut NodeWriter) + Sync,
+    ) {
+        self.pairs.assemble(nodes, d, fill);
+        self.stored = Stored::Pairs;
+    }
+
+    /// Rows of the last assembled matrix.
+    fn rows(&self) -> usize {
+        match self.stored {
+            Stored::Csr => self.matrix.n(),
+            Stored::Pairs => self.pairs.n(),
+        }
+    }
+
+    /// Jacobi, or two-level over the current aggregates, for the last assembled matrix.
+    fn build_preconditioner(&mut self, two_level: bool) {
+        let Self {
+            matrix,
+            pairs,
+            stored,
+            jacobi,
+            two_level: tl,
+            aggregates,
+            active,
+            ..
+        } = self;
+        fn build<A: Operator>(
+            a: &A,
+            two: bool,
+            j: &mut Jacobi,
+            tl: &mut TwoLevel,
+            agg: &Aggregates,
+        ) {
+            if two {
+                tl.build(a, agg);
+            } else {
+                j.build(a);
+            }
+        }
+        match stored {
+            Stored::Csr => build(&*matrix, two_level, jacobi, tl, aggregates),
+            Stored::Pairs => build(&*pairs, two_level, jacobi, tl, aggregates),
+        }
+        *active = if two_level {
+            Active::TwoLevel
+        } else {
+            Active::Jacobi
+        };
     }
 
     /// Set up the preconditioner of the assembled matrix: with `coarse_cell = Some(h)`
@@ -120,17 +193,10 @@ impl SolveWorkspace {
         coarse_cell: Option<f64>,
         pos: impl Fn(usize) -> [f64; D] + Sync,
     ) {
-        match coarse_cell {
-            Some(h) => {
-                self.aggregates.by_cells(self.matrix.n(), pos, h);
-                self.two_level.build(&self.matrix, &self.aggregates);
-                self.active = Active::TwoLevel;
-            }
-            None => {
-                self.jacobi.build(&self.matrix);
-                self.active = Active::Jacobi;
-            }
+        if let Some(h) = coarse_cell {
+            self.aggregates.by_cells(self.rows(), pos, h);
         }
+        self.build_preconditioner(coarse_cell.is_some());
     }
 
     /// Like [`precondition`](Self::precondition) for a matrix whose unknowns are `block`
@@ -143,23 +209,12 @@ impl SolveWorkspace {
         block: usize,
         pos: impl Fn(usize) -> [f64; D] + Sync,
     ) {
-        assert_eq!(
-            self.matrix.n() % block,
-            0,
-            "rows not a multiple of the block"
-        );
-        match coarse_cell {
-            Some(h) => {
-                self.aggregates
-                    .by_cells_blocked(self.matrix.n() / block, block, pos, h);
-                self.two_level.build(&self.matrix, &self.aggregates);
-                self.active = Active::TwoLevel;
-            }
-            None => {
-                self.jacobi.build(&self.matrix);
-                self.active = Active::Jacobi;
-            }
+        let n = self.rows();
+        assert_eq!(n % block, 0, "rows not a multiple of the block");
+        if let Some(h) = coarse_cell {
+            self.aggregates.by_cells_blocked(n / block, block, pos, h);
         }
+        self.build_preconditioner(coarse_cell.is_some());
     }
 
     /// Solve A x = b with the assembled matrix and its preconditioner, starting from `x`.
@@ -169,7 +224,14 @@ impl SolveWorkspace {
         x: &mut [f64],
         params: &CgParams,
     ) -> Result<CgInfo, SolverError> {
-        self.with_preconditioner(|a, m, work| cg(a, b, x, params, m, &mut work[0]))
+        let pairs = self.stored == Stored::Pairs;
+        self.with_preconditioner(|a, pm, m, work| {
+            if pairs {
+                cg(pm, b, x, params, m, &mut work[0])
+            } else {
+                cg(a, b, x, params, m, &mut work[0])
+            }
+        })
     }
 
     /// Solve A xₖ = bₖ for up to [`MAX_SYSTEMS`] right-hand sides with the assembled
@@ -182,11 +244,12 @@ impl SolveWorkspace {
         params: &CgParams,
     ) -> Vec<Result<CgInfo, SolverError>> {
         assert_eq!(bs.len(), xs.len());
+        assert_eq!(self.stored, Stored::Csr, "solve_many needs a CSR matrix");
         assert!(
             bs.len() <= MAX_SYSTEMS,
             "at most {MAX_SYSTEMS} right-hand sides"
         );
-        self.with_preconditioner(|a, m, work| {
+        self.with_preconditioner(|a, _, m, work| {
             let mut systems: Vec<System<'_>> = bs
                 .iter()
                 .zip(xs.iter_mut())
@@ -197,14 +260,21 @@ impl SolveWorkspace {
         })
     }
 
-    /// `f(matrix, preconditioner, CG vectors)` with the preconditioner that
+    /// `f(CSR, pair matrix, preconditioner, CG vectors)` with the preconditioner that
     /// [`precondition`](Self::precondition) set up.
     fn with_preconditioner<R>(
         &mut self,
-        f: impl FnOnce(&CsrMatrix, &mut dyn Preconditioner, &mut [CgWorkspace; MAX_SYSTEMS]) -> R,
+        f: impl FnOnce(
+            &CsrMatrix,
+            &PairMatrix,
+            &mut dyn Preconditioner,
+            &mut [CgWorkspace; MAX_SYSTEMS],
+        ) -> R,
     ) -> R {
+        let n = self.rows();
         let Self {
             matrix,
+            pairs,
             cg: work,
             jacobi,
             two_level,
@@ -213,11 +283,11 @@ impl SolveWorkspace {
         } = self;
         let m: &mut dyn Preconditioner = match active {
             Active::Jacobi => {
-                assert_eq!(jacobi.rows(), matrix.n(), "precondition() not called");
+                assert_eq!(jacobi.rows(), n, "precondition() not called");
                 jacobi
             }
             Active::TwoLevel => two_level,
         };
-        f(matrix, m, work)
+        f(matrix, pairs, m, work)
     }
 }

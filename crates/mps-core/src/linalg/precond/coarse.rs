@@ -31,6 +31,7 @@
 
 use super::Aggregates;
 use crate::linalg::csr::{reserve_total, CsrMatrix, CHUNK};
+use crate::linalg::operator::Operator;
 use rayon::prelude::*;
 
 /// The coarse operators of the balancing preconditioner for one matrix, rebuilt for
@@ -65,7 +66,7 @@ impl CoarseSpace {
     /// Build the coarse operators of `a` for the aggregation `agg`. Returns false (and
     /// the caller should fall back to the one-level preconditioner) if E is not positive
     /// definite, which happens only if A is not.
-    pub fn build(&mut self, a: &CsrMatrix, agg: &Aggregates) -> bool {
+    pub fn build<A: Operator>(&mut self, a: &A, agg: &Aggregates) -> bool {
         let n = a.n();
         assert_eq!(agg.of_row.len(), n);
         self.nc = agg.count;
@@ -101,18 +102,17 @@ impl CoarseSpace {
     }
 
     /// A Z: row i sums A's row over the columns of each aggregate.
-    fn assemble_az(&mut self, a: &CsrMatrix) {
+    fn assemble_az<A: Operator>(&mut self, a: &A) {
         let of = &self.agg;
         self.az.assemble(a.n(), |i, out| {
-            let (cols, vals) = a.row(i);
             // Particles are ordered by cell, so consecutive columns mostly share an
             // aggregate: try the last one first.
             let mut last = usize::MAX;
-            for (&j, &v) in cols.iter().zip(vals) {
+            a.row_entries(i, |j, v| {
                 let g = of[j as usize];
                 if last < out.len() && out[last].0 == g {
                     out[last].1 += v;
-                    continue;
+                    return;
                 }
                 match out.iter().position(|e| e.0 == g) {
                     Some(k) => {
@@ -124,7 +124,7 @@ impl CoarseSpace {
                         out.push((g, v));
                     }
                 }
-            }
+            });
         });
     }
 

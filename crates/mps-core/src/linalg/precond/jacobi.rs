@@ -1,7 +1,8 @@
 //! The diagonal (Jacobi) preconditioner M = diag(A).
 
 use super::{Preconditioner, Update};
-use crate::linalg::csr::{CsrMatrix, CHUNK};
+use crate::linalg::csr::CHUNK;
+use crate::linalg::operator::Operator;
 use rayon::prelude::*;
 
 /// M = diag(A), with 1 in place of a diagonal entry that is not positive (or NaN), so M
@@ -13,7 +14,7 @@ pub struct Jacobi {
 
 impl Jacobi {
     /// Set up for matrix `a` (storage reused from the previous call).
-    pub fn build(&mut self, a: &CsrMatrix) {
+    pub fn build<A: Operator>(&mut self, a: &A) {
         a.diagonal_into(&mut self.diag);
         for d in self.diag.iter_mut() {
             if d.is_nan() || *d <= 0.0 {

@@ -2,7 +2,8 @@
 //! aggregates ([`super::CoarseSpace`]).
 
 use super::{Aggregates, CoarseSpace, Jacobi, Preconditioner, Update};
-use crate::linalg::csr::{dot, CsrMatrix, CHUNK};
+use crate::linalg::csr::{dot, CHUNK};
+use crate::linalg::operator::Operator;
 use rayon::prelude::*;
 
 /// M⁻¹ = Pᵀ J⁻¹ P + Q with the Jacobi smoother J (see [`super::CoarseSpace`]); the plain
@@ -18,7 +19,7 @@ pub struct TwoLevel {
 impl TwoLevel {
     /// Set up for matrix `a` and the aggregation `agg` (storage reused from the previous
     /// call).
-    pub fn build(&mut self, a: &CsrMatrix, agg: &Aggregates) {
+    pub fn build<A: Operator>(&mut self, a: &A, agg: &Aggregates) {
         self.coarse_ok = agg.count > 0 && self.coarse.build(a, agg);
         self.jacobi.build(a);
     }

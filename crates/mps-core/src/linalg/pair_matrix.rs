@@ -1,0 +1,287 @@
+//! A block matrix whose off-diagonal blocks are rank one, stored by its pairs.
+//!
+//! The viscous stress operator couples the D velocity components of particle i to those
+//! of each neighbour j by the D × D block −b_ij e_ij e_ijᵀ (b_ij ≥ 0, e_ij the unit pair
+//! direction). A scalar CSR stores that block as D² entries with D² column indices
+//! (108 B a pair in 3-D). Here each pair is stored once per row as its column (node
+//! index) and g_ij = √b_ij e_ij (4 + 8·D bytes: 28 B in 3-D), and the product forms
+//! the block on the fly:
+//!
+//!   (A x)_i = M_i x_i − Σ_j g_ij (g_ij · x_j),
+//!
+//! with the full D × D diagonal block M_i stored apart. Unknown D·node + k is component
+//! k of a node, as in the CSR it replaces, so aggregates, Jacobi and the CG vectors are
+//! unchanged.
+
+use super::csr::{grow_by_eighth, refill_blocks, CHUNK};
+use super::operator::Operator;
+
+/// Nodes per storage block (a row chunk of [`CHUNK`] rows spans at most two blocks).
+const NODE_CHUNK: usize = CHUNK;
+
+/// The pairs of [`NODE_CHUNK`] consecutive nodes.
+#[derive(Clone, Debug, Default)]
+struct PairBlock {
+    /// Pair offsets of the block's nodes (local), length nodes + 1.
+    ptr: Vec<u32>,
+    /// Column node of each pair.
+    col: Vec<u32>,
+    /// g = √b e of each pair, D values a pair.
+    g: Vec<f64>,
+    /// Diagonal blocks M_i, D² values a node, row-major.
+    diag: Vec<f64>,
+}
+
+/// The rank-one-pair block matrix (see the module docs), reused from step to step.
+#[derive(Clone, Debug, Default)]
+pub struct PairMatrix {
+    nodes: usize,
+    d: usize,
+    blocks: Vec<PairBlock>,
+}
+
+/// What [`PairMatrix::assemble`] hands the fill closure for one node: its diagonal
+/// block (zeroed, row-major D × D) and its off-diagonal pairs.
+pub struct NodeWriter<'a> {
+    d: usize,
+    diag: &'a mut [f64],
+    col: &'a mut Vec<u32>,
+    g: &'a mut Vec<f64>,
+}
+
+impl NodeWriter<'_> {
+    /// Entry (k, m) of the diagonal block.
+    #[inline]
+    pub fn diag(&mut self, k: usize, m: usize) -> &mut f64 {
+        &mut self.diag[k * self.d + m]
+    }
+
+    /// The off-diagonal block −b e eᵀ to node `col` (b ≥ 0, `e` of length D).
+    #[inline]
+    pub fn pair(&mut self, col: u32, b: f64, e: &[f64]) {
+        assert!(
+            b >= 0.0,
+            "pair coefficient {b} < 0: the matrix would not be SPD"
+        );
+        let s = b.sqrt();
+        grow_by_eighth(self.col, 1);
+        grow_by_eighth(self.g, self.d);
+        self.col.push(col);
+        self.g.extend(e.iter().map(|v| s * v));
+    }
+}
+
+impl PairMatrix {
+    /// Number of nodes (rows / D).
+    pub fn nodes(&self) -> usize {
+        self.nodes
+    }
+
+    /// Number of stored pairs.
+    pub fn pairs(&self) -> usize {
+        self.blocks.iter().map(|b| b.col.len()).sum()
+    }
+
+    /// Fill `nodes` nodes of `d` components (1 ≤ d ≤ 3) in parallel into the reused
+    /// storage: `fill(node, writer)` sets the node's diagonal block and pushes its pairs.
+    /// The result does not depend on the thread count.
+    pub fn assemble(
+        &mut self,
+        nodes: usize,
+        d: usize,
+        fill: impl Fn(usize, &mut NodeWriter) + Sync,
+    ) {
+        assert!((1..=3).contains(&d), "{d} components a node");
+        self.nodes = nodes;
+        self.d = d;
+        refill_blocks(&mut self.blocks, nodes, NODE_CHUNK, |lo, hi, b| {
+            b.ptr.clear();
+            b.col.clear();
+            b.g.clear();
+            b.diag.clear();
+            b.ptr.reserve_exact(hi - lo + 1);
+            b.ptr.push(0);
+            b.diag.resize((hi - lo) * d * d, 0.0);
+            for node in lo..hi {
+                let o = node - lo;
+                let mut w = NodeWriter {
+                    d,
+                    diag: &mut b.diag[o * d * d..(o + 1) * d * d],
+                    col: &mut b.col,
+                    g: &mut b.g,
+                };
+                fill(node, &mut w);
+                b.ptr.push(b.col.len() as u32);
+            }
+        });
+    }
+
+    /// The stored block and local index of node `i`.
+    #[inline]
+    fn locate(&self, i: usize) -> (&PairBlock, usize) {
+        (&self.blocks[i / NODE_CHUNK], i % NODE_CHUNK)
+    }
+
+    /// (A x) of node `i`'s D rows.
+    #[inline]
+    fn node_product<const D: usize>(&self, i: usize, x: &[f64]) -> [f64; D] {
+        let (b, o) = self.locate(i);
+        let m = &b.diag[o * D * D..(o + 1) * D * D];
+        let xi = &x[D * i..D * i + D];
+        let mut y: [f64; D] = std::array::from_fn(|k| (0..D).map(|c| m[k * D + c] * xi[c]).sum());
+        let (s, e) = (b.ptr[o] as usize, b.ptr[o + 1] as usize);
+        for (p, &j) in (s..e).zip(&b.col[s..e]) {
+            let g = &b.g[D * p..D * p + D];
+            let xj = &x[D * j as usize..D * j as usize + D];
+            let mut t = 0.0;
+            for k in 0..D {
+                t += g[k] * xj[k];
+            }
+            for k in 0..D {
+                y[k] -= g[k] * t;
+            }
+        }
+        y
+    }
+
+    /// [`Operator::chunk_product`] for D components.
+    fn chunk_product_d<const D: usize>(&self, c: usize, x: &[f64], mut f: impl FnMut(usize, f64)) {
+        let base = c * CHUNK;
+        let hi = (base + CHUNK).min(self.n());
+        for node in base / D..hi.div_ceil(D) {
+            let y = self.node_product::<D>(node, x);
+            for (k, v) in y.into_iter().enumerate() {
+                let r = D * node + k;
+                if (base..hi).contains(&r) {
+                    f(r - base, v);
+                }
+            }
+        }
+    }
+}
+
+impl Operator for PairMatrix {
+    fn n(&self) -> usize {
+        self.nodes * self.d
+    }
+
+    fn chunk_product(&self, c: usize, x: &[f64], f: impl FnMut(usize, f64)) {
+        match self.d {
+            1 => self.chunk_product_d::<1>(c, x, f),
+            2 => self.chunk_product_d::<2>(c, x, f),
+            _ => self.chunk_product_d::<3>(c, x, f),
+        }
+    }
+
+    /// The diagonal block's row first, then −g_k g_m for each pair and component m: the
+    /// order of the scalar CSR this storage replaced.
+    fn row_entries(&self, row: usize, mut f: impl FnMut(u32, f64)) {
+        let d = self.d;
+        let (i, k) = (row / d, row % d);
+        let (b, o) = self.locate(i);
+        for m in 0..d {
+            f((d * i + m) as u32, b.diag[o * d * d + k * d + m]);
+        }
+        for p in b.ptr[o] as usize..b.ptr[o + 1] as usize {
+            let (j, g) = (b.col[p] as usize, &b.g[d * p..d * p + d]);
+            for m in 0..d {
+                f((d * j + m) as u32, -g[k] * g[m]);
+            }
+        }
+    }
+
+    fn diagonal_into(&self, out: &mut Vec<f64>) {
+        let d = self.d;
+        out.clear();
+        super::csr::reserve_total(out, self.n());
+        for b in &self.blocks {
+            for o in 0..b.ptr.len() - 1 {
+                out.extend((0..d).map(|k| b.diag[o * d * d + k * d + k]));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::operator::product;
+    use crate::linalg::CsrMatrix;
+
+    /// Node `i`'s pairs in a ring of `nodes`: its next two neighbours both ways, with
+    /// b and e that encode the pair.
+    fn ring_pairs(i: usize, nodes: usize) -> Vec<(usize, f64, [f64; 3])> {
+        [1, 2, nodes - 1, nodes - 2]
+            .iter()
+            .map(|&s| {
+                let j = (i + s) % nodes;
+                let (lo, hi) = (i.min(j), i.max(j));
+                let t = (lo * 7 + hi * 3) as f64;
+                let e = [t.cos() * 0.6, t.sin() * 0.6, 0.8];
+                (j, 0.5 + (lo + hi) as f64 * 1e-3, e)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn pair_storage_is_the_scalar_csr_of_its_blocks() {
+        // 3 does not divide CHUNK: nodes straddle the row chunks.
+        let nodes = CHUNK + 5;
+        let n = 3 * nodes;
+        let diag_of = |i: usize, k: usize, m: usize| {
+            if k == m {
+                10.0 + i as f64 * 1e-3
+            } else {
+                0.1 * (k + m) as f64
+            }
+        };
+        let mut pm = PairMatrix::default();
+        pm.assemble(nodes, 3, |i, w| {
+            for k in 0..3 {
+                for m in 0..3 {
+                    *w.diag(k, m) = diag_of(i, k, m);
+                }
+            }
+            for (j, b, e) in ring_pairs(i, nodes) {
+                w.pair(j as u32, b, &e);
+            }
+        });
+        let csr = CsrMatrix::from_rows(n, |r, row| {
+            let (i, k) = (r / 3, r % 3);
+            for m in 0..3 {
+                row.push(((3 * i + m) as u32, diag_of(i, k, m)));
+            }
+            for (j, b, e) in ring_pairs(i, nodes) {
+                for m in 0..3 {
+                    row.push(((3 * j + m) as u32, -b * e[k] * e[m]));
+                }
+            }
+        });
+        assert_eq!((pm.n(), pm.pairs()), (n, 4 * nodes));
+        let x: Vec<f64> = (0..n).map(|r| ((r * 13) % 17) as f64 - 8.0).collect();
+        let (mut y_pairs, mut y_csr) = (vec![0.0; n], vec![0.0; n]);
+        product(&pm, &x, &mut y_pairs);
+        product(&csr, &x, &mut y_csr);
+        for (a, b) in y_pairs.iter().zip(&y_csr) {
+            assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{a} vs {b}");
+        }
+        for r in [0, 1, 2, CHUNK - 1, CHUNK, 2 * CHUNK + 1, n - 1] {
+            let (cols, vals) = csr.row(r);
+            let mut k = 0;
+            pm.row_entries(r, |c, v| {
+                assert_eq!(c, cols[k], "row {r} entry {k}");
+                assert!(
+                    (v - vals[k]).abs() <= 1e-14,
+                    "row {r} entry {k}: {v} vs {}",
+                    vals[k]
+                );
+                k += 1;
+            });
+            assert_eq!(k, cols.len());
+        }
+        let (mut d_pairs, mut d_csr) = (Vec::new(), Vec::new());
+        pm.diagonal_into(&mut d_pairs);
+        csr.diagonal_into(&mut d_csr);
+        assert_eq!(d_pairs, d_csr);
+    }
+}

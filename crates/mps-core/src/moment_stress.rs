@@ -77,6 +77,9 @@ pub struct Basis<const D: usize> {
     mono8: Vec<[u8; D]>,
     /// Index in `mono8` of e^(α_p + α_q), row-major over the degree-4 monomials.
     product: Vec<u8>,
+    /// For each degree-8 monomial, one pair (p, q) of degree-4 monomials with
+    /// α_p + α_q its exponent.
+    split8: Vec<(u8, u8)>,
 }
 
 impl<const D: usize> Default for Basis<D> {
@@ -99,11 +102,22 @@ impl<const D: usize> Basis<D> {
                     mono8.iter().position(|m| *m == s).expect("degree 8") as u8
                 })
             })
+            .collect::<Vec<u8>>();
+        let n = mono.len();
+        let split8 = (0..mono8.len())
+            .map(|t| {
+                let k = product
+                    .iter()
+                    .position(|&s| s as usize == t)
+                    .expect("a split");
+                ((k / n) as u8, (k % n) as u8)
+            })
             .collect();
         Self {
             mono,
             mono8,
             product,
+            split8,
         }
     }
 
@@ -128,13 +142,13 @@ impl<const D: usize> Basis<D> {
         v
     }
 
-    /// The degree-8 monomials at `e`.
+    /// The degree-8 monomials from the degree-4 values `v4` of one direction: one product
+    /// each.
     #[inline]
-    fn values8(&self, e: &Vector<D>) -> [f64; MAX_TERMS8] {
-        let p = powers::<D, 9>(e);
+    fn values8(&self, v4: &Quartic) -> [f64; MAX_TERMS8] {
         let mut v = [0.0; MAX_TERMS8];
-        for (t, a) in self.mono8.iter().enumerate() {
-            v[t] = (1..D).fold(p[0][a[0] as usize], |acc, k| acc * p[k][a[k] as usize]);
+        for (t, &(p, q)) in self.split8.iter().enumerate() {
+            v[t] = v4[p as usize] * v4[q as usize];
         }
         v
     }
@@ -206,14 +220,18 @@ pub fn quartics<const D: usize>(
     let (n, n8) = (basis.mono.len(), basis.mono8.len());
     let iso = isotropic::<D>(c);
     let rhs: Vec<f64> = basis.mono.iter().map(iso4).collect();
+    let iso_q = isotropic::<D>(1.0);
+    let rhs_iso: f64 = (0..n).map(|t| rhs[t] * iso_q[t]).sum();
     (0..st.len())
         .into_par_iter()
         .with_min_len(MIN_LEN)
-        .map(|i| {
+        .map_init(Vec::new, |dirs: &mut Vec<Quartic>, i| {
             if !active(i) {
                 return iso;
             }
-            // The moment matrix ½ Σ w r² e^(α_p + α_q), from the eighth moments.
+            // The moment matrix ½ Σ w r² e^(α_p + α_q), from the eighth moments; the
+            // pair directions' quartic monomials are kept for the acceptance check.
+            dirs.clear();
             let mut m8 = [0.0; MAX_TERMS8];
             st.pairs(i, re, |j, x, r| {
                 if !include(j) {
@@ -221,10 +239,12 @@ pub fn quartics<const D: usize>(
                 }
                 let e: Vector<D> = std::array::from_fn(|k| x[k] / r);
                 let f = 0.5 * weight(r, re) * r * r;
-                let v = basis.values8(&e);
+                let v4 = basis.values(&e);
+                let v = basis.values8(&v4);
                 for t in 0..n8 {
                     m8[t] += f * v[t];
                 }
+                dirs.push(v4);
             });
             let mut m = [[0.0; MAX_TERMS]; MAX_TERMS];
             for p in 0..n {
@@ -238,8 +258,7 @@ pub fn quartics<const D: usize>(
             // lattice's directions kπ/4 do not see sin 4θ): a Tikhonov term of relative
             // size 1e-6 toward the isotropic quartic fixes those, and only those.
             let eps = 1e-6 * (0..n).map(|p| m[p][p]).sum::<f64>() / n as f64;
-            let iso_q = isotropic::<D>(1.0);
-            let scale: f64 = (0..n).map(|t| rhs[t] * iso_q[t]).sum::<f64>()
+            let scale: f64 = rhs_iso
                 / (0..n)
                     .map(|p| (0..n).map(|q| iso_q[p] * m[p][q] * iso_q[q]).sum::<f64>())
                     .sum::<f64>();
@@ -248,7 +267,7 @@ pub fn quartics<const D: usize>(
                 b[p] += eps * scale * iso_q[p];
             }
             match solve_small(&mut m, &mut b, n) {
-                Some(a) if within(st, i, re, &include, &a, &basis, c) => a,
+                Some(a) if within(dirs, &a, &basis, c) => a,
                 _ => iso,
             }
         })
@@ -256,24 +275,11 @@ pub fn quartics<const D: usize>(
 }
 
 /// Whether c_i(e_ij)/c lies within 1 ± [`MAX_DEVIATION`] at every included neighbour
-/// direction (so every pair coefficient ½ (c_i + c_j) of i is positive: c is even in e).
-fn within<const D: usize>(
-    st: &Stencil<D>,
-    i: usize,
-    re: f64,
-    include: &impl Fn(usize) -> bool,
-    a: &Quartic,
-    basis: &Basis<D>,
-    c: f64,
-) -> bool {
-    let mut ok = true;
-    st.pairs(i, re, |j, x, r| {
-        if include(j) {
-            let e: Vector<D> = std::array::from_fn(|k| x[k] / r);
-            ok &= (basis.eval(a, &basis.values(&e)) / c - 1.0).abs() <= MAX_DEVIATION;
-        }
-    });
-    ok
+/// direction, given by its quartic monomials `dirs` (so every pair coefficient
+/// ½ (c_i + c_j) of i is positive: c is even in e).
+fn within<const D: usize>(dirs: &[Quartic], a: &Quartic, basis: &Basis<D>, c: f64) -> bool {
+    dirs.iter()
+        .all(|v| (basis.eval(a, v) / c - 1.0).abs() <= MAX_DEVIATION)
 }
 
 #[cfg(test)]
@@ -291,7 +297,8 @@ mod tests {
         let basis = Basis::<3>::new();
         assert!((basis.eval(&q, &basis.values(&e)) - 2.5).abs() < 1e-12);
         // e^(α_p + α_q) = e^α_p e^α_q.
-        let (v4, v8) = (basis.values(&e), basis.values8(&e));
+        let v4 = basis.values(&e);
+        let v8 = basis.values8(&v4);
         for p in 0..15 {
             for q in 0..15 {
                 let s = v8[basis.product[p * 15 + q] as usize];

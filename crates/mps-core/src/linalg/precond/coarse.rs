@@ -106,24 +106,29 @@ impl CoarseSpace {
         let of = &self.agg;
         self.az.assemble(a.n(), |i, out| {
             // Particles are ordered by cell, so consecutive columns mostly share an
-            // aggregate: try the last one first.
-            let mut last = usize::MAX;
+            // aggregate, or cycle through a node's components' aggregates: try the
+            // RECENT most recently used entries first, then search.
+            const RECENT: usize = 4;
+            let mut recent = [usize::MAX; RECENT];
+            let mut next = 0;
             a.row_entries(i, |j, v| {
                 let g = of[j as usize];
-                if last < out.len() && out[last].0 == g {
-                    out[last].1 += v;
+                if let Some(&k) = recent.iter().find(|&&k| k < out.len() && out[k].0 == g) {
+                    out[k].1 += v;
                     return;
                 }
-                match out.iter().position(|e| e.0 == g) {
+                let k = match out.iter().position(|e| e.0 == g) {
                     Some(k) => {
                         out[k].1 += v;
-                        last = k;
+                        k
                     }
                     None => {
-                        last = out.len();
                         out.push((g, v));
+                        out.len() - 1
                     }
-                }
+                };
+                recent[next] = k;
+                next = (next + 1) % RECENT;
             });
         });
     }

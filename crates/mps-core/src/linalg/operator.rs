@@ -27,6 +27,19 @@ pub trait Operator: Sync {
 
     /// The diagonal entries into `d` (resized to n; 0 where absent).
     fn diagonal_into(&self, d: &mut Vec<f64>);
+
+    /// Rows per node of the matrix's block structure (1 for a scalar matrix); row
+    /// `block·node + k` is component k of a node.
+    fn block(&self) -> usize {
+        1
+    }
+
+    /// `f(column node, block)` for the stored blocks of node `i`'s rows, each a
+    /// row-major [`block`](Self::block)² slice (a column node may come more than once).
+    /// The default, for a scalar matrix, visits row i's entries as 1 × 1 blocks.
+    fn node_blocks(&self, i: usize, mut f: impl FnMut(u32, &[f64])) {
+        self.row_entries(i, |c, v| f(c, &[v]));
+    }
 }
 
 /// y = A x, chunk by chunk in parallel.

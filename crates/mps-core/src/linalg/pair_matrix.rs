@@ -190,6 +190,27 @@ impl Operator for PairMatrix {
         }
     }
 
+    fn block(&self) -> usize {
+        self.d
+    }
+
+    /// The diagonal block M_i, then −g gᵀ for each pair.
+    fn node_blocks(&self, i: usize, mut f: impl FnMut(u32, &[f64])) {
+        let d = self.d;
+        let (b, o) = self.locate(i);
+        f(i as u32, &b.diag[o * d * d..(o + 1) * d * d]);
+        let mut blk = [0.0; 9];
+        for p in b.ptr[o] as usize..b.ptr[o + 1] as usize {
+            let g = &b.g[d * p..d * p + d];
+            for k in 0..d {
+                for m in 0..d {
+                    blk[k * d + m] = -g[k] * g[m];
+                }
+            }
+            f(b.col[p], &blk[..d * d]);
+        }
+    }
+
     fn diagonal_into(&self, out: &mut Vec<f64>) {
         let d = self.d;
         out.clear();

@@ -101,35 +101,42 @@ impl CoarseSpace {
         }
     }
 
-    /// A Z: row i sums A's row over the columns of each aggregate.
+    /// A Z: row i sums A's row over the columns of each aggregate. A block matrix
+    /// ([`Operator::block`] d > 1, aggregates blocked: column d·j + m in aggregate
+    /// agg(d·j) + m) is summed node by node, one d × d block per aggregate of the
+    /// column nodes, and its d rows written together; for a scalar matrix that is the
+    /// entry-by-entry sum. Aggregates appear in a row in the order of their first entry.
     fn assemble_az<A: Operator>(&mut self, a: &A) {
-        let of = &self.agg;
-        self.az.assemble(a.n(), |i, out| {
-            // Particles are ordered by cell, so consecutive columns mostly share an
-            // aggregate, or cycle through a node's components' aggregates: try the
-            // RECENT most recently used entries first, then search.
-            const RECENT: usize = 4;
-            let mut recent = [usize::MAX; RECENT];
-            let mut next = 0;
-            a.row_entries(i, |j, v| {
-                let g = of[j as usize];
-                if let Some(&k) = recent.iter().find(|&&k| k < out.len() && out[k].0 == g) {
-                    out[k].1 += v;
-                    return;
+        let (of, d) = (&self.agg, a.block());
+        assert!(
+            (0..a.n() / d).all(|j| (0..d).all(|m| of[d * j + m] == of[d * j] + m as u32)),
+            "a block matrix needs blocked aggregates"
+        );
+        self.az.assemble_grouped(a.n(), d, |i, bufs| {
+            let mut sums: Vec<(u32, [f64; 9])> = Vec::new();
+            // Particles are ordered by cell, so consecutive column nodes mostly share
+            // an aggregate: try the last one first.
+            let mut last = usize::MAX;
+            a.node_blocks(i, |j, blk| {
+                let g = of[d * j as usize];
+                if last >= sums.len() || sums[last].0 != g {
+                    last = match sums.iter().position(|e| e.0 == g) {
+                        Some(k) => k,
+                        None => {
+                            sums.push((g, [0.0; 9]));
+                            sums.len() - 1
+                        }
+                    };
                 }
-                let k = match out.iter().position(|e| e.0 == g) {
-                    Some(k) => {
-                        out[k].1 += v;
-                        k
-                    }
-                    None => {
-                        out.push((g, v));
-                        out.len() - 1
-                    }
-                };
-                recent[next] = k;
-                next = (next + 1) % RECENT;
+                for (s, v) in sums[last].1.iter_mut().zip(blk) {
+                    *s += v;
+                }
             });
+            for (k, buf) in bufs.iter_mut().enumerate() {
+                for (g, blk) in &sums {
+                    buf.extend((0..d).map(|m| (g + m as u32, blk[k * d + m])));
+                }
+            }
         });
     }
 

@@ -244,14 +244,12 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn pair_storage_is_the_scalar_csr_of_its_blocks() {
-        // 3 does not divide CHUNK: nodes straddle the row chunks.
-        let nodes = CHUNK + 5;
-        let n = 3 * nodes;
+    /// The ring's pair matrix and its scalar CSR, diagonally dominant (SPD: the four
+    /// pairs' b are below 5).
+    fn ring_system(nodes: usize) -> (PairMatrix, CsrMatrix) {
         let diag_of = |i: usize, k: usize, m: usize| {
             if k == m {
-                10.0 + i as f64 * 1e-3
+                50.0 + i as f64 * 1e-3
             } else {
                 0.1 * (k + m) as f64
             }
@@ -267,7 +265,7 @@ mod tests {
                 w.pair(j as u32, b, &e);
             }
         });
-        let csr = CsrMatrix::from_rows(n, |r, row| {
+        let csr = CsrMatrix::from_rows(3 * nodes, |r, row| {
             let (i, k) = (r / 3, r % 3);
             for m in 0..3 {
                 row.push(((3 * i + m) as u32, diag_of(i, k, m)));
@@ -278,6 +276,52 @@ mod tests {
                 }
             }
         });
+        (pm, csr)
+    }
+
+    #[test]
+    fn two_level_cg_on_the_pairs_matches_the_csr() {
+        use crate::linalg::{cg, Aggregates, CgParams, CgWorkspace, TwoLevel};
+        let nodes = CHUNK + 5;
+        let (pm, csr) = ring_system(nodes);
+        // Nodes in aggregates of 16 along the ring, per component.
+        let mut agg = Aggregates::default();
+        agg.by_cells_blocked(nodes, 3, |i| [i as f64], 16.0);
+        let b: Vec<f64> = (0..3 * nodes)
+            .map(|r| ((r * 7) % 11) as f64 - 5.0)
+            .collect();
+        let p = CgParams {
+            rel_tol: 1e-12,
+            max_iter: 500,
+        };
+        let solve = |a: &dyn Fn(&mut TwoLevel, &mut Vec<f64>) -> crate::linalg::CgInfo| {
+            let mut m = TwoLevel::default();
+            let mut x = vec![0.0; 3 * nodes];
+            let info = a(&mut m, &mut x);
+            assert!(m.has_coarse());
+            (info, x)
+        };
+        let (i_pairs, x_pairs) = solve(&|m, x| {
+            m.build(&pm, &agg);
+            cg(&pm, &b, x, &p, m, &mut CgWorkspace::default()).unwrap()
+        });
+        let (i_csr, x_csr) = solve(&|m, x| {
+            m.build(&csr, &agg);
+            cg(&csr, &b, x, &p, m, &mut CgWorkspace::default()).unwrap()
+        });
+        // Recorded: 13 iterations to 1e-12, both storages.
+        assert_eq!((i_pairs.iterations, i_csr.iterations), (13, 13));
+        for (a, c) in x_pairs.iter().zip(&x_csr) {
+            assert!((a - c).abs() < 1e-12, "{a} vs {c}");
+        }
+    }
+
+    #[test]
+    fn pair_storage_is_the_scalar_csr_of_its_blocks() {
+        // 3 does not divide CHUNK: nodes straddle the row chunks.
+        let nodes = CHUNK + 5;
+        let n = 3 * nodes;
+        let (pm, csr) = ring_system(nodes);
         assert_eq!((pm.n(), pm.pairs()), (n, 4 * nodes));
         let x: Vec<f64> = (0..n).map(|r| ((r * 13) % 17) as f64 - 8.0).collect();
         let (mut y_pairs, mut y_csr) = (vec![0.0; n], vec![0.0; n]);

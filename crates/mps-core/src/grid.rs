@@ -275,6 +275,9 @@ struct Search<'a, const D: usize> {
     radius: f64,
     inner_radius: f64,
     active: Option<&'a [bool]>,
+    /// If given, an active particle that is not a seed keeps its list only if a seed is
+    /// in it (a wall with a fluid particle within the radius).
+    seed: Option<&'a [bool]>,
     /// Radius of the pair list filled alongside (if one is).
     pair_radius: f64,
 }
@@ -314,6 +317,12 @@ impl<const D: usize> Search<'_, D> {
                     (ov[no], or[no]) = (j, r2);
                     ni += (other & inside) as usize;
                     no += (other & !inside & (r2 < r2max)) as usize;
+                }
+                if let Some(s) = self.seed {
+                    let hit = |v: &[u32]| v.iter().any(|&j| s[j as usize]);
+                    if !s[i] && !hit(&hits.inner[..ni]) && !hit(&hits.outer[..no]) {
+                        (ni, no) = (0, 0);
+                    }
                 }
             }
             crate::linalg::grow_by_eighth(&mut b.idx, ni + no);
@@ -455,6 +464,7 @@ impl NeighbourList {
             radius,
             inner_radius,
             active,
+            seed: None,
             pair_radius: radius,
         };
         self.rebuild_inner(&search, None);
@@ -463,7 +473,9 @@ impl NeighbourList {
     /// [`NeighbourList::rebuild`], and at the same time `pairs` (storage reused): the
     /// pairs closer than `pair_radius` at `pos`, in the order of this list, exactly what
     /// [`crate::operators::Stencil::tightened`] would filter from it afterwards, without
-    /// a second pass over the distances.
+    /// a second pass over the distances. With `seed`, an active particle that is not a
+    /// seed keeps its list (and its pairs) only if a seed lies within `radius`: walls
+    /// get a list only where a fluid particle is that close.
     #[allow(clippy::too_many_arguments)]
     pub fn rebuild_with_pairs<const D: usize>(
         &mut self,
@@ -473,6 +485,7 @@ impl NeighbourList {
         radius: f64,
         inner_radius: f64,
         active: Option<&[bool]>,
+        seed: Option<&[bool]>,
         pairs: &mut NeighbourList,
         pair_radius: f64,
     ) {
@@ -483,6 +496,7 @@ impl NeighbourList {
             radius,
             inner_radius,
             active,
+            seed,
             pair_radius,
         };
         self.rebuild_inner(&search, Some(pairs));
@@ -685,6 +699,7 @@ mod tests {
                 0.12,
                 inner,
                 Some(&active),
+                None,
                 &mut pairs,
                 pr,
             );
@@ -707,6 +722,61 @@ mod tests {
             );
             assert_eq!(pairs.radius, pr);
         }
+    }
+
+    /// With seeds, a non-seed particle keeps its list (and its pairs) exactly when a
+    /// seed lies within the radius; seeds and the others keep what the plain masked
+    /// build gives them.
+    #[test]
+    fn non_seeds_keep_their_list_only_with_a_seed_within_the_radius() {
+        let dom = Domain::new([0.0; 3], [1.0; 3]).with_periodic(0);
+        let pos = random_positions::<3>(900, 17);
+        let r = 0.12;
+        let grid = CellGrid::build(&pos, &dom, r);
+        let seed: Vec<bool> = pos.iter().map(|x| x[2] < 0.3).collect();
+        let active: Vec<bool> = (0..pos.len()).map(|i| i % 7 != 3).collect();
+        let (mut nl, mut pairs) = (NeighbourList::default(), NeighbourList::default());
+        let (mut plain, mut plain_pairs) = (NeighbourList::default(), NeighbourList::default());
+        nl.rebuild_with_pairs(
+            &pos,
+            &dom,
+            &grid,
+            r,
+            0.09,
+            Some(&active),
+            Some(&seed),
+            &mut pairs,
+            0.1,
+        );
+        plain.rebuild_with_pairs(
+            &pos,
+            &dom,
+            &grid,
+            r,
+            0.09,
+            Some(&active),
+            None,
+            &mut plain_pairs,
+            0.1,
+        );
+        let want = brute(&pos, &dom, r);
+        let (mut kept, mut dropped) = (0, 0);
+        for i in 0..pos.len() {
+            let keep = seed[i] || want[i].iter().any(|&j| seed[j as usize]);
+            if keep {
+                assert_eq!(nl.of(i), plain.of(i), "list of {i}");
+                assert_eq!(nl.within(i, 0.09), plain.within(i, 0.09));
+                assert_eq!(pairs.of(i), plain_pairs.of(i), "pairs of {i}");
+                kept += (active[i] && !seed[i]) as usize;
+            } else {
+                assert!(
+                    nl.of(i).is_empty() && pairs.of(i).is_empty(),
+                    "particle {i}"
+                );
+                dropped += active[i] as usize;
+            }
+        }
+        assert!(kept > 50 && dropped > 200, "kept {kept}, dropped {dropped}");
     }
 
     #[test]

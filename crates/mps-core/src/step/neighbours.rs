@@ -85,11 +85,22 @@ impl<const D: usize> Simulation<D> {
             self.particles.permute(&order);
             grid = CellGrid::build(&self.particles.pos, &self.domain, radius);
         }
-        // Walls and dummies with no fluid in the surrounding cells take no part while the
-        // list lives (no fluid within the list radius, so no PPE row, no wall term): they
-        // get an empty list, and their number density reads 0.
+        // Only fluid particles and the walls with a fluid particle within the list radius
+        // use their own list while it lives: a pair closer than re at any position of its
+        // life was within the list radius at the build, so every PPE row of a wall, every
+        // wall surface flag a fluid particle reads, and every wall term comes from those.
+        // Dummies never use theirs (no PPE row, no surface flag, no operator value; their
+        // number density is read by nothing). So the others get an empty list and their
+        // number density reads 0: walls and dummies with no fluid in the surrounding
+        // cells are skipped before the search (`near`), dummies always, and the walls in
+        // between are searched but keep their list only with a fluid neighbour (`seed`).
         let kind = &self.particles.kind;
-        let active = grid.near(|j| kind[j] == Kind::Fluid);
+        let fluid: Vec<bool> = kind.par_iter().map(|&k| k == Kind::Fluid).collect();
+        let mut active = grid.near(|j| fluid[j]);
+        active
+            .par_iter_mut()
+            .zip(kind.par_iter())
+            .for_each(|(a, &k)| *a &= k != Kind::Dummy);
         work.neighbours.rebuild_with_pairs(
             &self.particles.pos,
             &self.domain,
@@ -97,6 +108,7 @@ impl<const D: usize> Simulation<D> {
             radius,
             self.consts.re_nd + reach,
             Some(&active),
+            Some(&fluid),
             &mut work.pairs,
             re,
         );

@@ -1,8 +1,10 @@
-//! Linear algebra: block-CSR matrices ([`csr`]), one preconditioned conjugate-gradient
-//! loop ([`cg()`](cg::cg)) generic over its [`Preconditioner`] (Jacobi, or two-level with an
-//! aggregation coarse space, [`precond`]), the same loop for several right-hand sides
-//! with one matrix pass ([`lockstep`]), and the assemble-and-solve path shared by the
-//! PPE and the viscous step ([`system`]).
+//! Linear algebra: block-CSR matrices ([`csr`]), block matrices stored by their
+//! rank-one pairs ([`pair_matrix`], the viscous stress operator's), the [`Operator`]
+//! trait both implement, one preconditioned conjugate-gradient loop
+//! ([`cg()`](cg::cg)) generic over the operator and its [`Preconditioner`] (Jacobi, or
+//! two-level with an aggregation coarse space, [`precond`]), the same loop for several
+//! right-hand sides with one CSR pass ([`lockstep`]), and the assemble-and-solve path
+//! shared by the PPE and the viscous step ([`system`]).
 //!
 //! A leaf module: it imports nothing from the rest of the crate (aggregates are built
 //! from plain coordinates). All reductions are sums of per-chunk partial sums in chunk

@@ -301,12 +301,15 @@ pub(super) fn direction<A: Operator>(
         .enumerate()
         .map(|(c, (qc, pc))| {
             let base = c * CHUNK;
+            a.chunk_product(c, z, |o, az| qc[o] = az + beta * qc[o]);
+            // The rest on the chunk while it is in cache, in a loop of its own (the
+            // same operations in the same order as fused into the product's).
+            let zc = &z[base..base + pc.len()];
             let mut acc = 0.0;
-            a.chunk_product(c, z, |o, az| {
-                qc[o] = az + beta * qc[o];
-                pc[o] = z[base + o] + beta * pc[o];
+            for o in 0..pc.len() {
+                pc[o] = zc[o] + beta * pc[o];
                 acc += qc[o] * pc[o];
-            });
+            }
             acc
         })
         .collect();

@@ -101,17 +101,22 @@ impl CoarseSpace {
         }
     }
 
-    /// A Z: row i sums A's row over the columns of each aggregate. A block matrix
-    /// ([`Operator::block`] d > 1, aggregates blocked: column d·j + m in aggregate
-    /// agg(d·j) + m) is summed node by node, one d × d block per aggregate of the
-    /// column nodes, and its d rows written together; for a scalar matrix that is the
-    /// entry-by-entry sum. Aggregates appear in a row in the order of their first entry.
+    /// A Z: row i sums A's row over the columns of each aggregate (in the order of their
+    /// first entry). A scalar matrix is summed entry by entry ([`scalar_az_row`]); a
+    /// block matrix ([`Operator::block`] d > 1, aggregates blocked: column d·j + m in
+    /// aggregate agg(d·j) + m) node by node, one d × d block per aggregate of the column
+    /// nodes, its d rows written together.
     fn assemble_az<A: Operator>(&mut self, a: &A) {
         let (of, d) = (&self.agg, a.block());
         assert!(
             (0..a.n() / d).all(|j| (0..d).all(|m| of[d * j + m] == of[d * j] + m as u32)),
             "a block matrix needs blocked aggregates"
         );
+        if d == 1 {
+            return self
+                .az
+                .assemble(a.n(), |i, out| scalar_az_row(a, of, i, out));
+        }
         self.az.assemble_grouped(a.n(), d, |i, bufs| {
             let mut sums: Vec<(u32, [f64; 9])> = Vec::new();
             // Particles are ordered by cell, so consecutive column nodes mostly share
@@ -330,6 +335,31 @@ impl CoarseSpace {
             }
         });
     }
+}
+
+/// Row i of A Z for a scalar matrix: its entries summed per aggregate, straight into the
+/// CSR's reused row buffer `out` (aggregates in the order of their first entry).
+fn scalar_az_row<A: Operator>(a: &A, of: &[u32], i: usize, out: &mut Vec<(u32, f64)>) {
+    // Particles are ordered by cell, so consecutive columns mostly share an aggregate:
+    // try the last one first.
+    let mut last = usize::MAX;
+    a.row_entries(i, |j, v| {
+        let g = of[j as usize];
+        if last < out.len() && out[last].0 == g {
+            out[last].1 += v;
+            return;
+        }
+        match out.iter().position(|e| e.0 == g) {
+            Some(k) => {
+                out[k].1 += v;
+                last = k;
+            }
+            None => {
+                last = out.len();
+                out.push((g, v));
+            }
+        }
+    });
 }
 
 #[cfg(test)]

@@ -8,9 +8,11 @@
 //! Δu_i = −(1 + e)/2 · max(0, (u_i − u_j)·n_ij) n_ij, and against a wall particle
 //! (infinite mass) Δu_i = −(1 + e) · max(0, (u_i − u_w)·n_ij) n_ij, n_ij = x_ij/|x_ij|.
 
+use crate::mirror::reflect;
 use crate::operators::{Stencil, MIN_LEN};
 use crate::params::CollisionParams;
 use crate::particles::Kind;
+use crate::symmetry::SymmetricPairs;
 use crate::vecn::Vector;
 use rayon::prelude::*;
 
@@ -22,6 +24,19 @@ pub fn apply<const D: usize>(
     vel: &[Vector<D>],
     params: &CollisionParams,
 ) -> Vec<Vector<D>> {
+    apply_with(&SymmetricPairs::new(st, None), kind, density, vel, params)
+}
+
+/// [`apply`] over `pairs`: an image of j moves with j's reflected velocity, and a
+/// particle's own image is the mirror it bounces off.
+pub(crate) fn apply_with<const D: usize>(
+    pairs: &SymmetricPairs<D>,
+    kind: &[Kind],
+    density: &[f64],
+    vel: &[Vector<D>],
+    params: &CollisionParams,
+) -> Vec<Vector<D>> {
+    let st = pairs.stencil();
     let reach = params.distance * st.consts.l0;
     let e = params.restitution;
     (0..st.len())
@@ -32,10 +47,15 @@ pub fn apply<const D: usize>(
             if kind[i] != Kind::Fluid {
                 return u;
             }
-            st.pairs(i, reach, |j, x, r| {
+            pairs.each(i, reach, |j, x, r, mask| {
+                let uj = if mask == 0 {
+                    vel[j]
+                } else {
+                    reflect(mask, &vel[j])
+                };
                 let mut approach = 0.0;
                 for k in 0..D {
-                    approach += (vel[i][k] - vel[j][k]) * x[k] / r;
+                    approach += (vel[i][k] - uj[k]) * x[k] / r;
                 }
                 if approach <= 0.0 {
                     return;

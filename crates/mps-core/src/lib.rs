@@ -39,6 +39,7 @@ pub mod shifting;
 pub mod solver;
 pub mod step;
 pub mod step_info;
+pub mod symmetry;
 pub mod vecn;
 pub mod viscous;
 pub mod viscous_stress;

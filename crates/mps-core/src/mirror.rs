@@ -19,8 +19,10 @@
 //! axis-aligned and mutually orthogonal: R reverses some components (a sign mask) and
 //! the group has 2^m − 1 non-identity elements.
 //!
-//! The planes' free-slip wall particles stay for the pressure and the number density;
-//! the viscous operator leaves them out. (The first mirror, 2026-12-22 to 2026-12-24,
+//! The viscous operator leaves the planes' free-slip wall particles out; the pressure
+//! passes take them as walls, unless the planes are declared symmetry planes of the
+//! whole problem too ([`crate::symmetry`]: then the pressure takes the images as well,
+//! and the planes need no particles). (The first mirror, 2026-12-22 to 2026-12-24,
 //! coupled i to those wall particles with the reflected normal velocity and i's own
 //! tangential one: the ghosts carried no tangential gradient, and the quarter model's
 //! axis sank in the slump regime; docs/decisions.md.)

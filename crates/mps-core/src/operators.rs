@@ -8,6 +8,7 @@ use crate::domain::Domain;
 use crate::grid::NeighbourList;
 use crate::kernel::{hl_kernel, weight, LatticeConstants, MIN_DISTANCE_FRACTION};
 use crate::params::LaplacianKind;
+use crate::symmetry::SymmetricPairs;
 use crate::vecn::{invert, mat_vec, norm2, Matrix, Vector};
 use rayon::prelude::*;
 
@@ -199,6 +200,24 @@ pub fn corrected_gradient<const D: usize>(
     reference: impl Fn(usize) -> f64 + Sync,
     active: impl Fn(usize) -> bool + Sync,
 ) -> Vec<Vector<D>> {
+    corrected_gradient_with(
+        &SymmetricPairs::new(st, None),
+        phi,
+        include,
+        reference,
+        active,
+    )
+}
+
+/// [`corrected_gradient`] over `pairs` (a scalar field: an image of j carries φ_j).
+pub(crate) fn corrected_gradient_with<const D: usize>(
+    pairs: &SymmetricPairs<D>,
+    phi: &[f64],
+    include: impl Fn(usize) -> bool + Sync,
+    reference: impl Fn(usize) -> f64 + Sync,
+    active: impl Fn(usize) -> bool + Sync,
+) -> Vec<Vector<D>> {
+    let st = pairs.stencil();
     let re = st.consts.re_nd;
     let n0 = st.consts.n0;
     (0..st.len())
@@ -211,7 +230,7 @@ pub fn corrected_gradient<const D: usize>(
             }
             let base = reference(i);
             let mut m = Moments::<D>::default();
-            st.pairs(i, re, |j, x, r| {
+            pairs.each(i, re, |j, x, r, _| {
                 if include(j) {
                     let rrn = r * r * n0;
                     let w = weight(r, re);

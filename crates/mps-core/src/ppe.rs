@@ -18,6 +18,7 @@ use crate::linalg::{CgParams, RowMap, SolveWorkspace, SolverError};
 use crate::operators::{LaplacianCoef, Stencil};
 use crate::params::PpeParams;
 use crate::particles::Kind;
+use crate::symmetry::SymmetricPairs;
 use rayon::prelude::*;
 
 /// What the PPE solve did.
@@ -53,18 +54,19 @@ pub struct PpeInput<'a> {
 
 /// Assemble and solve; `pressure` holds the warm start on entry and the solution on exit
 /// (0 on Dirichlet and dummy particles).
-pub fn solve<const D: usize>(
-    st: &Stencil<D>,
+pub(crate) fn solve<const D: usize>(
+    pairs: &SymmetricPairs<D>,
     input: &PpeInput,
     params: &PpeParams,
     pressure: &mut [f64],
     work: &mut SolveWorkspace,
 ) -> Result<PpeInfo, SolverError> {
     let t0 = std::time::Instant::now();
+    let st = pairs.stencil();
     let coef = LaplacianCoef::new::<D>(params.laplacian, st.consts);
-    let rows = unknowns(st, input, coef.radius());
+    let rows = unknowns(pairs, input, coef.radius());
     let m = rows.len();
-    assemble(st, input, params, &coef, &rows, work);
+    assemble(pairs, input, params, &coef, &rows, work);
     let rhs = source(st, input, params, &rows);
     let mut x = rows.gather(|i| pressure[i]);
     let assembly_s = t0.elapsed().as_secs_f64();
@@ -90,14 +92,15 @@ pub fn solve<const D: usize>(
 }
 
 /// The unknowns: fluid and wall particles off the free surface, walls only with a fluid
-/// neighbour within `re`.
-fn unknowns<const D: usize>(st: &Stencil<D>, input: &PpeInput, re: f64) -> RowMap {
+/// neighbour within `re` and not hidden behind a symmetry plane.
+fn unknowns<const D: usize>(pairs: &SymmetricPairs<D>, input: &PpeInput, re: f64) -> RowMap {
+    let st = pairs.stencil();
     let is_unknown: Vec<bool> = (0..st.len())
         .into_par_iter()
         .with_min_len(crate::operators::MIN_LEN)
         .map(|i| match input.kind[i] {
             Kind::Dummy => false,
-            _ if input.free_surface[i] => false,
+            _ if input.free_surface[i] || pairs.hidden(i) => false,
             Kind::Fluid => true,
             Kind::Wall => {
                 let mut near = false;
@@ -110,9 +113,9 @@ fn unknowns<const D: usize>(st: &Stencil<D>, input: &PpeInput, re: f64) -> RowMa
 }
 
 /// The matrix −⟨∇²⟩ + 1/(c² Δt²) over the unknowns (Dirichlet neighbours only on the
-/// diagonal, dummies left out).
+/// diagonal, dummies left out; a particle's image of itself, p_i − p_i = 0, too).
 fn assemble<const D: usize>(
-    st: &Stencil<D>,
+    pairs: &SymmetricPairs<D>,
     input: &PpeInput,
     params: &PpeParams,
     coef: &LaplacianCoef,
@@ -124,8 +127,8 @@ fn assemble<const D: usize>(
         let i = rows.slot(row);
         let mut diag = 1.0 / (params.sound_speed_m_s.powi(2) * dt * dt);
         out.push((row as u32, 0.0));
-        st.pairs(i, re, |j, _, r| {
-            if input.kind[j] == Kind::Dummy {
+        pairs.each(i, re, |j, _, r, mask| {
+            if input.kind[j] == Kind::Dummy || (mask != 0 && j == i) {
                 return;
             }
             let a = coef.at(r);

@@ -11,6 +11,7 @@ use crate::kernel::weight;
 use crate::operators::{Stencil, MIN_LEN};
 use crate::params::ShiftingParams;
 use crate::particles::Kind;
+use crate::symmetry::SymmetricPairs;
 use crate::vecn::{norm, Vector};
 use rayon::prelude::*;
 
@@ -23,6 +24,21 @@ pub fn displacements<const D: usize>(
     dt: f64,
     params: &ShiftingParams,
 ) -> Vec<Vector<D>> {
+    let pairs = SymmetricPairs::new(st, None);
+    displacements_with(&pairs, kind, free_surface, vel, dt, params)
+}
+
+/// [`displacements`] over `pairs` (the concentration is a scalar: an image of j counts
+/// as j does).
+pub(crate) fn displacements_with<const D: usize>(
+    pairs: &SymmetricPairs<D>,
+    kind: &[Kind],
+    free_surface: &[bool],
+    vel: &[Vector<D>],
+    dt: f64,
+    params: &ShiftingParams,
+) -> Vec<Vector<D>> {
+    let st = pairs.stencil();
     let c = st.consts;
     let re = c.re_nd;
     let fac = D as f64 / c.n0;
@@ -37,7 +53,7 @@ pub fn displacements<const D: usize>(
             }
             let mut near_surface = false;
             let mut grad = [0.0; D];
-            st.pairs(i, re, |j, x, r| {
+            pairs.each(i, re, |j, x, r, _| {
                 near_surface |= free_surface[j];
                 let f = fac * weight(r, re) / (r * r);
                 for k in 0..D {

@@ -12,6 +12,7 @@ use crate::operators::{self, Stencil, MIN_LEN};
 use crate::params::{SolverParams, WallSlip};
 use crate::particles::{Kind, Particles};
 use crate::rheology::Rheology;
+use crate::symmetry::PressureImages;
 use crate::vecn::{norm, norm2, Vector};
 use rayon::prelude::*;
 
@@ -42,6 +43,9 @@ pub struct Simulation<const D: usize> {
     pub(crate) body_slip: Vec<WallSlip>,
     /// Symmetry planes mirrored by the viscous stress operator ([`crate::mirror`]).
     pub(crate) mirror_planes: Vec<MirrorPlane<D>>,
+    /// Symmetry planes of the whole problem, mirrored by the pressure passes
+    /// ([`crate::symmetry`]; None: the walls behind them act as walls).
+    pub(crate) symmetry: Option<PressureImages<D>>,
     /// Simulation time (s).
     pub(crate) time_s: f64,
     /// Steps taken.
@@ -125,6 +129,7 @@ impl<const D: usize> Simulation<D> {
         let mut sim = Self {
             body_slip,
             mirror_planes: Vec::new(),
+            symmetry: None,
             particles,
             domain,
             params,
@@ -164,6 +169,49 @@ impl<const D: usize> Simulation<D> {
     pub fn with_mirror_planes(mut self, planes: Vec<MirrorPlane<D>>) -> Self {
         self.mirror_planes = planes;
         self
+    }
+
+    /// Declare planes about which the whole problem is mirror symmetric (axis-aligned,
+    /// mutually orthogonal, parallel to gravity): the pressure passes take the particles'
+    /// images across them and ignore the wall and dummy particles behind them
+    /// ([`crate::symmetry`]). Independent of [`Simulation::with_mirror_planes`], which
+    /// sets what the viscous stress operator mirrors.
+    pub fn with_symmetry_planes(mut self, planes: Vec<MirrorPlane<D>>) -> Result<Self, SimError> {
+        if planes.is_empty() {
+            self.symmetry = None;
+            return Ok(self);
+        }
+        let g = self.gravity;
+        for p in &planes {
+            let axis = (0..D).filter(|&k| p.normal[k].abs() == 1.0).count();
+            if axis != 1 {
+                return Err(SimError::Setup(format!(
+                    "symmetry plane normal {:?} is not a coordinate axis",
+                    p.normal
+                )));
+            }
+            let gn: f64 = (0..D).map(|k| g[k] * p.normal[k]).sum();
+            if gn != 0.0 {
+                return Err(SimError::Setup(format!(
+                    "symmetry plane normal {:?} has gravity {gn} m/s2 along it: the pressure \
+                     is not mirror symmetric about a plane under a normal body force",
+                    p.normal
+                )));
+            }
+        }
+        for (a, p) in planes.iter().enumerate() {
+            if planes[..a]
+                .iter()
+                .any(|q| q.normal.map(f64::abs) == p.normal.map(f64::abs))
+            {
+                return Err(SimError::Setup(format!(
+                    "two symmetry planes with normal {:?}: they must be orthogonal",
+                    p.normal
+                )));
+            }
+        }
+        self.symmetry = Some(PressureImages::new(&planes));
+        Ok(self)
     }
 
     /// Body acceleration (m/s²).

@@ -116,8 +116,9 @@ fn symmetric_model_matches_full_model() {
 /// The slump regime with the viscous stress operator (issue 30): τy = 400 Pa, η = 1 Pa·s,
 /// 6 mm particles, quarter model with its symmetry planes mirrored. Pashias et al. (1996)
 /// give a centre height of 79.1 mm for the 80 mm cylinder (77.1 mm with the von Mises
-/// criterion of our law); recorded 76.11 mm with the fluid's exact mirror images across
-/// the planes (75.7 with the wall ghosts of the first mirror; docs/validation.md §7e).
+/// criterion of our law); recorded 76.37 mm with the pressure mirrored at the planes too
+/// (76.11 with the PPE's walls there, 75.7 with the wall ghosts of the first viscous
+/// mirror; docs/validation.md §7e).
 /// The Laplacian operator gives 36.7 mm at this size.
 #[test]
 #[ignore = "slow validation: 3-D quarter slump at 6 mm to its arrest (about 35 s on 2 shared cores)"]
@@ -126,9 +127,10 @@ fn stiff_slump_holds_its_height_with_the_stress_operator() {
     cfg.stop.max_time_s = 8.0;
     let out = run_stress(&cfg, 0.006);
     let h = out.result.center_height_m * 1e3;
+    eprintln!("centre height {h:.2} mm");
     assert!(
-        (h - 76.11).abs() < 0.4,
-        "centre height {h:.2} mm (recorded 76.11)"
+        (h - 76.37).abs() < 0.4,
+        "centre height {h:.2} mm (recorded 76.37)"
     );
     assert!(
         (h - 79.1).abs() / 79.1 < 0.10,

@@ -6,6 +6,7 @@ use crate::collision;
 use crate::operators::{self, Stencil};
 use crate::particles::Kind;
 use crate::solver::Simulation;
+use crate::symmetry::SymmetricPairs;
 use crate::vecn::Vector;
 
 impl<const D: usize> Simulation<D> {
@@ -29,7 +30,8 @@ impl<const D: usize> Simulation<D> {
             }
         }
         if let Some(c) = &self.params.collision {
-            new_vel = collision::apply(st, &p.kind, &p.density, &new_vel, c);
+            let pairs = SymmetricPairs::new(st, self.symmetry.as_ref());
+            new_vel = collision::apply_with(&pairs, &p.kind, &p.density, &new_vel, c);
         }
         let mut new_pos = pred.x_star.clone();
         for i in 0..p.len() {
@@ -52,16 +54,17 @@ impl<const D: usize> Simulation<D> {
         let kind = &self.particles.kind;
         let not_dummy = |j: usize| kind[j] != Kind::Dummy;
         let is_fluid = |i: usize| kind[i] == Kind::Fluid;
+        let pairs = SymmetricPairs::new(st, self.symmetry.as_ref());
         let reference = |i: usize| {
             let mut m = pressure[i];
-            st.pairs(i, st.consts.re_nd, |j, _, _| {
+            pairs.each(i, st.consts.re_nd, |j, _, _, _| {
                 if not_dummy(j) {
                     m = m.min(pressure[j]);
                 }
             });
             m
         };
-        operators::corrected_gradient(st, pressure, not_dummy, reference, is_fluid)
+        operators::corrected_gradient_with(&pairs, pressure, not_dummy, reference, is_fluid)
     }
 
     /// The pressure force per unit mass −∇p/ρ on `st` (fluid particles), for the

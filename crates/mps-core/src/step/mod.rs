@@ -110,6 +110,9 @@ impl<const D: usize> Simulation<D> {
         let list_rebuilt = self.neighbours(work, re, dt);
         tm.neighbour_s = t.elapsed().as_secs_f64();
         self.move_walls(dt);
+        if let Some(images) = self.symmetry.as_mut() {
+            images.hide_behind(&self.particles.kind, &self.particles.pos);
+        }
         let skin_st = Stencil {
             pos: &self.particles.pos,
             nl: &work.neighbours,

@@ -4,11 +4,13 @@ use crate::error::SimError;
 use crate::free_surface::Spread;
 use crate::kernel::weight;
 use crate::linalg::SolveWorkspace;
+use crate::mirror::reflect;
 use crate::operators::{Stencil, MIN_LEN};
 use crate::params::FreeSurfaceParams;
 use crate::particles::Kind;
 use crate::ppe::{self, PpeInfo, PpeInput};
 use crate::solver::Simulation;
+use crate::symmetry::SymmetricPairs;
 use crate::vecn::Vector;
 use rayon::prelude::*;
 
@@ -36,11 +38,12 @@ impl<const D: usize> Simulation<D> {
     ) -> Result<Projection, SimError> {
         let p = &self.particles;
         let not_dummy = |j: usize| p.kind[j] != Kind::Dummy;
+        let pairs = SymmetricPairs::new(st, self.symmetry.as_ref());
         let (n, div, surface) =
-            density_divergence_surface(st, u_star, not_dummy, &self.params.free_surface);
+            density_divergence_surface(&pairs, u_star, not_dummy, &self.params.free_surface);
         let mut pressure = p.pressure.clone();
         let info = ppe::solve(
-            st,
+            &pairs,
             &PpeInput {
                 kind: &p.kind,
                 density: &p.density,
@@ -78,11 +81,12 @@ impl<const D: usize> Simulation<D> {
 /// [`crate::operators::divergence`] and [`crate::free_surface::detect`], which would
 /// take three.
 fn density_divergence_surface<const D: usize>(
-    st: &Stencil<D>,
+    pairs: &SymmetricPairs<D>,
     u: &[Vector<D>],
     not_dummy: impl Fn(usize) -> bool + Sync,
     params: &FreeSurfaceParams,
 ) -> (Vec<f64>, Vec<f64>, Vec<bool>) {
+    let st = pairs.stencil();
     let re = st.consts.re_nd;
     let c = D as f64 / st.consts.n0;
     let per: Vec<(f64, f64, bool)> = (0..st.len())
@@ -91,18 +95,23 @@ fn density_divergence_surface<const D: usize>(
         .map(|i| {
             let mut n = 0.0;
             if !not_dummy(i) {
-                st.pairs(i, re, |_, _, r| n += weight(r, re));
+                pairs.each(i, re, |_, _, r, _| n += weight(r, re));
                 return (n, 0.0, false);
             }
             let ui = u[i];
             let mut s = 0.0;
             let mut spread = Spread::default();
-            st.pairs(i, re, |j, x, r| {
+            pairs.each(i, re, |j, x, r, mask| {
                 let w = weight(r, re);
                 n += w;
+                let uj = if mask == 0 {
+                    u[j]
+                } else {
+                    reflect(mask, &u[j])
+                };
                 let mut du = 0.0;
                 for k in 0..D {
-                    du += (u[j][k] - ui[k]) * x[k];
+                    du += (uj[k] - ui[k]) * x[k];
                 }
                 s += du * w / (r * r);
                 spread.add(x);
@@ -150,7 +159,8 @@ mod tests {
         };
         let params = FreeSurfaceParams::default();
         let not_dummy = |j: usize| j % 11 != 4;
-        let (n, div, surface) = density_divergence_surface(&st, &u, not_dummy, &params);
+        let (n, div, surface) =
+            density_divergence_surface(&SymmetricPairs::new(&st, None), &u, not_dummy, &params);
         let n2 = operators::number_density(&st);
         assert_eq!(n, n2);
         assert_eq!(div, operators::divergence(&st, &u, |_| true, not_dummy));

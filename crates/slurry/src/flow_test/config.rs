@@ -18,6 +18,27 @@ pub enum Symmetry {
     Full,
 }
 
+/// How the quarter (2-D: half) model's symmetry planes act on the pressure.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum SymmetryPressure {
+    /// `images` with the viscous stress operator, `walls` with the Laplacian (the
+    /// default: the Laplacian's runs, the built-in emulator among them, stay as they
+    /// were; the stress operator's quarter model is the full model's, docs/decisions.md).
+    #[default]
+    Auto,
+    /// The free-slip wall and dummy particles behind the planes take part in the
+    /// number density and the PPE as walls.
+    Walls,
+    /// The pressure passes see the mirror images of the particles in front of the
+    /// planes instead of the particles behind them (`mps_core::symmetry`): the number
+    /// density, the PPE and the pressure gradient of the full model, restricted to
+    /// mirror-symmetric flows. The wall particles stay for the viscous operators and
+    /// the wall guard.
+    Images,
+}
+
 /// The cylinder flow test. SI units; the CLI takes millimetres.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -46,6 +67,9 @@ pub struct FlowTestConfig {
     pub cylinder_wall: WallSlip,
     /// Full model or quarter (default quarter).
     pub symmetry: Symmetry,
+    /// How the quarter model's symmetry planes act on the pressure (default `auto`;
+    /// ignored by the full model).
+    pub symmetry_pressure: SymmetryPressure,
     /// Plate radius (m). Default (None): `plate_radius_factor` × the Roussel–Coussot
     /// stop radius for the yield stress, at least 2 × the cylinder diameter, at most 0.4 m.
     pub plate_radius_m: Option<f64>,
@@ -134,6 +158,7 @@ impl Default for FlowTestConfig {
             plate: WallSlip::NoSlip,
             cylinder_wall: WallSlip::FreeSlip,
             symmetry: Symmetry::Quarter,
+            symmetry_pressure: SymmetryPressure::Auto,
             plate_radius_m: None,
             plate_radius_factor: 1.3,
             cylinder_layers: 3,

@@ -17,7 +17,7 @@ pub mod measure;
 pub mod run;
 pub mod setup;
 
-pub use config::{FlowTestConfig, Symmetry};
+pub use config::{FlowTestConfig, Symmetry, SymmetryPressure};
 pub use measure::{FlowProbe, FlowResult, StopRule};
 pub use run::{run_flow, FlowError, FlowOutcome};
 pub use setup::build;

@@ -4,18 +4,20 @@
 //! plate surface is z = 0. Particles sit on the lattice (i + ½) l0 (the quarter model is
 //! exactly the first quadrant of the full one). Bodies: 0 = plate (static, no-slip by
 //! default), 1 = cylinder shell (lifted by an [`mps_core::boundary::Stroke`]; free-slip by default),
-//! 2 = symmetry planes (static, free-slip) in the quarter (2-D: half) model.
+//! 2 = symmetry planes (static, free-slip) in the quarter (2-D: half) model whose pressure
+//! takes them as walls ([`SymmetryPressure::Walls`]; with the images they carry no
+//! particles above the plate).
 //!
 //! In 2-D the "cylinder" is a plane column of width D between two walls that lift: the
 //! plane analogue used for the heap validation (Liu & Mei 1989).
 
-use super::config::{FlowTestConfig, Symmetry};
+use super::config::{FlowTestConfig, Symmetry, SymmetryPressure};
 use crate::rheology::{ConstantSource, SlurryRheology};
 use mps_core::boundary::{RampedVelocity, Stroke, WallMotion};
 use mps_core::domain::Domain;
 use mps_core::error::SimError;
 use mps_core::mirror::MirrorPlane;
-use mps_core::params::{SolverParams, WallSlip};
+use mps_core::params::{SolverParams, ViscousOperator, WallSlip};
 use mps_core::particles::{Kind, Particles};
 use mps_core::solver::Simulation;
 use std::sync::Arc;
@@ -89,6 +91,9 @@ struct Lattice {
     height: f64,
     /// Whether only the quarter (2-D: half) model is built.
     quarter: bool,
+    /// Whether the pressure mirrors the quarter model's symmetry planes
+    /// ([`SymmetryPressure`]): then they need no wall particles above the plate.
+    images: bool,
     /// Plate radius (half-length in 2-D) (m).
     rp: f64,
     /// Wall plus dummy layers below the plate and behind the symmetry planes.
@@ -96,13 +101,15 @@ struct Lattice {
 }
 
 impl Lattice {
-    fn new<const D: usize>(cfg: &FlowTestConfig, l0: f64) -> Self {
+    fn new<const D: usize>(cfg: &FlowTestConfig, params: &SolverParams) -> Self {
+        let quarter = cfg.symmetry == Symmetry::Quarter;
         Self {
-            l0,
+            images: quarter && pressure_images(cfg, params),
+            l0: params.spacing,
             rho: cfg.density_kg_m3,
             radius: 0.5 * cfg.cylinder_diameter_m,
             height: cfg.cylinder_height_m,
-            quarter: cfg.symmetry == Symmetry::Quarter,
+            quarter,
             rp: cfg.plate_radius_for(D),
             lw: (cfg.wall_layers + cfg.dummy_layers) as i64,
         }
@@ -132,7 +139,7 @@ pub fn build<const D: usize>(
     }
     let l0 = params.spacing;
     cfg.validate(l0)?;
-    let lat = Lattice::new::<D>(cfg, l0);
+    let lat = Lattice::new::<D>(cfg, params);
     let mut p = Particles::<D>::new();
     push_fluid_column(&lat, &mut p);
     let fluid_particles = p.len();
@@ -143,9 +150,11 @@ pub fn build<const D: usize>(
     let (motions, lift_end_s) = wall_motions::<D>(cfg, lat.height);
     let domain = domain_box::<D>(cfg, &lat);
     let params = with_gravity(params, cfg.gravity_m_s2, D);
+    let symmetry = symmetry_planes::<D>(lat.images);
     let sim = Simulation::new(p, domain, params, Box::new(rheology(cfg)), motions)?
         .with_body_slip(vec![cfg.plate, cfg.cylinder_wall, WallSlip::FreeSlip])?
-        .with_mirror_planes(mirror_planes::<D>(lat.quarter, cfg.plate));
+        .with_mirror_planes(mirror_planes::<D>(lat.quarter, cfg.plate))
+        .with_symmetry_planes(symmetry)?;
     let fraction = if lat.quarter {
         0.5f64.powi(D as i32 - 1)
     } else {
@@ -174,6 +183,27 @@ fn mirror_planes<const D: usize>(quarter: bool, plate: WallSlip) -> Vec<MirrorPl
         planes.push(axis(D - 1));
     }
     planes
+}
+
+/// Whether the pressure mirrors the symmetry planes: [`SymmetryPressure::Images`], or
+/// `Auto` with the stress operator.
+fn pressure_images(cfg: &FlowTestConfig, params: &SolverParams) -> bool {
+    match cfg.symmetry_pressure {
+        SymmetryPressure::Images => true,
+        SymmetryPressure::Walls => false,
+        SymmetryPressure::Auto => params.viscous.operator == ViscousOperator::Stress,
+    }
+}
+
+/// The planes the pressure passes mirror: the quarter model's symmetry planes if
+/// `images`, else none.
+fn symmetry_planes<const D: usize>(images: bool) -> Vec<MirrorPlane<D>> {
+    if !images {
+        return Vec::new();
+    }
+    (0..D - 1)
+        .map(|k| MirrorPlane::new([0.0; D], std::array::from_fn(|m| f64::from(m == k))))
+        .collect()
 }
 
 /// Fluid column: every lattice column inside the cylinder, filled to the sample height.
@@ -247,7 +277,10 @@ fn push_cylinder_shell<const D: usize>(cfg: &FlowTestConfig, lat: &Lattice, p: &
 }
 
 /// Plate and symmetry planes on the lattice: wall and dummy layers below the plate
-/// (a disc) and, in the quarter model, behind the symmetry planes up to above the sample.
+/// (a disc, in the quarter model also behind the symmetry planes) and, in the quarter
+/// model whose pressure does not mirror the planes, behind the symmetry planes up to
+/// above the sample. (With the images the planes' wall particles would serve only the
+/// wall guard, and the planes guard the fluid themselves: `mps_core::symmetry`.)
 fn push_plate_and_symmetry<const D: usize>(
     cfg: &FlowTestConfig,
     lat: &Lattice,
@@ -256,7 +289,7 @@ fn push_plate_and_symmetry<const D: usize>(
     let (l0, rp, lw) = (lat.l0, lat.rp, lat.lw);
     let n_p = (rp / l0).ceil() as i64 + 1;
     let lo_h = if lat.quarter { -lw } else { -n_p };
-    let n_zs = if lat.quarter {
+    let n_zs = if lat.quarter && !lat.images {
         ((lat.height + 4.0 * l0) / l0).ceil() as i64
     } else {
         0
@@ -409,5 +442,69 @@ mod tests {
             f.sample_volume
         );
         assert!(sim.particles().body.iter().all(|&b| b <= CYLINDER));
+    }
+
+    /// Largest fluid position difference (m) and pressure difference (relative to the
+    /// largest pressure) between the 2-D half model with `pressure` and the full model,
+    /// after `steps` steps of the viscous stress operator (its mirror exact), from the
+    /// same lattice. Coarse corrections off and tolerances tight: the two CG solves then
+    /// take the same iterates (the full system restricted to mirror-symmetric vectors);
+    /// at the default 1e-5 the iteration counts may differ by one (3e-10 m, 3e-6).
+    fn half_against_full(pressure: SymmetryPressure, steps: usize) -> (f64, f64) {
+        let mut params = SolverParams {
+            spacing: 0.0075,
+            ..SolverParams::default()
+        };
+        params.viscous.operator = ViscousOperator::Stress;
+        params.viscous.coarse_cell = None;
+        params.ppe.coarse_cell = None;
+        params.ppe.rel_tol = 1e-12;
+        params.viscous.rel_tol = 1e-12;
+        let mut cfg = FlowTestConfig {
+            rheology: crate::rheology::RheologyParams::bingham(250.0, 100.0, 0.005),
+            symmetry_pressure: pressure,
+            ..Default::default()
+        };
+        let run = |cfg: &FlowTestConfig| {
+            let (mut sim, _) = build::<2>(cfg, &params).unwrap();
+            for _ in 0..steps {
+                sim.step().unwrap();
+            }
+            let p = sim.particles();
+            let mut by_site: Vec<([f64; 2], [f64; 2], f64)> = Vec::new();
+            let mut start = vec![[0.0; 2]; p.len()];
+            let (sim0, _) = build::<2>(cfg, &params).unwrap();
+            for (i, x) in sim0.particles().pos.iter().enumerate() {
+                start[sim0.particles().id[i] as usize] = *x;
+            }
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Fluid {
+                    by_site.push((start[p.id[i] as usize], p.pos[i], p.pressure[i]));
+                }
+            }
+            by_site
+        };
+        let half = run(&cfg);
+        cfg.symmetry = Symmetry::Full;
+        let full = run(&cfg);
+        let p_max = full.iter().fold(0.0f64, |m, v| m.max(v.2.abs()));
+        let (mut dx, mut dp) = (0.0f64, 0.0f64);
+        for (site, x, p) in &half {
+            let (_, y, q) = full.iter().find(|f| f.0 == *site).unwrap();
+            dx = dx.max((x[0] - y[0]).abs().max((x[1] - y[1]).abs()));
+            dp = dp.max((p - q).abs() / p_max);
+        }
+        (dx, dp)
+    }
+
+    #[test]
+    fn pressure_images_make_the_half_model_the_full_model_step_for_step() {
+        // Recorded after 40 steps (7.5 mm, τy = 250 Pa): images 2.4e-15 m and 1.1e-12 of
+        // the largest pressure (round-off); the PPE's walls at the plane 5.0e-5 m and 71 %.
+        let (dx, dp) = half_against_full(SymmetryPressure::Images, 40);
+        let (wx, wp) = half_against_full(SymmetryPressure::Walls, 40);
+        eprintln!("images {dx:.3e} m {dp:.3e}; walls {wx:.3e} m {wp:.3e}");
+        assert!(dx < 1e-12 && dp < 1e-9, "images {dx:.3e} m, {dp:.3e}");
+        assert!((wp - 0.712).abs() < 0.01, "walls {wp:.3e}");
     }
 }

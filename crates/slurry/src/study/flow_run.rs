@@ -1,7 +1,7 @@
 //! One MPS cylinder flow test as a study (`slurry-mps flow`, `slurry_mps.flow`): the
 //! options on top of a configuration, the run, and its summary beside the run statistics.
 
-use crate::flow_test::{self, FlowProbe, FlowTestConfig, Symmetry};
+use crate::flow_test::{self, FlowProbe, FlowTestConfig, Symmetry, SymmetryPressure};
 use crate::mix::{paper_case, MixError};
 use crate::paper::{paper, PaperError};
 use crate::rheology::ViscosityLaw;
@@ -68,6 +68,11 @@ pub struct FlowOptions {
     /// Full model, or one quadrant with two free-slip mirror planes (default quarter).
     #[cfg_attr(feature = "clap", arg(long, value_enum))]
     pub symmetry: Option<Symmetry>,
+    /// How the quarter model's symmetry planes act on the pressure: auto (default:
+    /// images with the viscous stress operator, walls with the Laplacian), walls (the
+    /// wall particles behind the planes) or images (the fluid's mirror images).
+    #[cfg_attr(feature = "clap", arg(long, value_enum))]
+    pub symmetry_pressure: Option<SymmetryPressure>,
     /// Plate radius (mm). Default (3-D): the larger of 1.3 × the Roussel–Coussot stop
     /// radius (≥ 2 D, ≤ 400) and 1.3 × the flow-test emulator's predicted spread radius.
     #[serde(rename = "plate_radius_mm")]
@@ -114,6 +119,7 @@ impl Default for FlowOptions {
             plate: None,
             cylinder_wall: None,
             symmetry: None,
+            symmetry_pressure: None,
             plate_radius: None,
             max_time: None,
             dim: 3,
@@ -247,6 +253,7 @@ impl FlowOptions {
         case.plate = self.plate.unwrap_or(case.plate);
         case.cylinder_wall = self.cylinder_wall.unwrap_or(case.cylinder_wall);
         case.symmetry = self.symmetry.unwrap_or(case.symmetry);
+        case.symmetry_pressure = self.symmetry_pressure.unwrap_or(case.symmetry_pressure);
         if let Some(v) = self.plate_radius {
             case.plate_radius_m = Some(v * 1e-3);
         }

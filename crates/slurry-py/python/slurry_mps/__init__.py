@@ -108,8 +108,8 @@ def flow(*, progress: Optional[Callable[[float], Any]] = None, **options: Any) -
     ``density_kg_m3``, ``particle_size_mm`` (default 2), ``cylinder_diameter_mm``,
     ``cylinder_height_mm``, ``lift_speed_mm_s``, ``plate`` / ``cylinder_wall``
     (``"no-slip"``, ``"free-slip"``), ``symmetry`` (``"quarter"``, ``"full"``),
-    ``symmetry_pressure`` (``"auto"``, ``"walls"``, ``"images"``), ``plate_radius_mm``, ``max_time_s``, ``dim`` (3 or 2), ``case``, ``age_min``,
-    ``temperature_c``. ``progress(fraction)`` is called every 20 steps if given.
+    ``symmetry_pressure`` (``"auto"``, ``"walls"``, ``"images"``), ``plate_radius_mm``,
+    ``max_time_s``, ``dim`` (3 or 2), ``case``, ``age_min``, ``temperature_c``. ``progress(fraction)`` is called every 20 steps if given.
     ``result.series["flow"]`` is flow_series.csv."""
     return _result(_native.flow(_options(options), progress), "flow")
 

@@ -37,6 +37,7 @@ pub mod run_summary;
 pub mod runner;
 pub mod shifting;
 pub mod solver;
+pub mod stencil;
 pub mod step;
 pub mod step_info;
 pub mod symmetry;

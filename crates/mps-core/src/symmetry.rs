@@ -25,8 +25,8 @@
 
 use crate::kernel::MIN_DISTANCE_FRACTION;
 use crate::mirror::{MirrorPlane, Reflections};
-use crate::operators::Stencil;
 use crate::particles::Kind;
+use crate::stencil::Stencil;
 use crate::vecn::{norm2, Vector};
 
 /// The symmetry planes' reflections and the particles they hide from the pressure

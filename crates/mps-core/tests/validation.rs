@@ -549,3 +549,44 @@ fn trouton_column_resists_extension_with_the_stress_operator() {
         2e-3,
     );
 }
+
+fn surface_mode_rate(operator: mps_core::params::ViscousOperator) -> f64 {
+    use mps_core::cases::surface_mode;
+    let cfg = surface_mode::SurfaceModeConfig::default();
+    let mut params = SolverParams {
+        spacing: 0.005,
+        ..Default::default()
+    };
+    params.viscous.operator = operator;
+    let mut sim = cfg.build(&params).expect("build");
+    let mut probe = surface_mode::AmplitudeProbe {
+        wavelength: cfg.wavelength,
+        end_s: cfg.end_time,
+        ..Default::default()
+    };
+    quiet(&mut sim, &mut probe);
+    let res = surface_mode::evaluate(&sim, &probe, &cfg);
+    res.decay_rate_per_s
+}
+
+#[test]
+#[ignore = "slow validation: two 2-D viscous layers for 3 s (about 55 s CPU)"]
+fn surface_mode_decays_at_lambs_rate_with_the_stress_operator() {
+    // λ = 200 mm, h = 200 mm, a0 = 8 mm, μ = 500 Pa·s, l0 = 5 mm (λ/l0 = 40): Lamb's
+    // deep-layer rate 0.31241 1/s (creeping limit ρg/(2μk) = 0.31226). Recorded: the
+    // stress operator +5.7 %, the Laplacian +69 % (its free surface carries
+    // μ ∂u/∂n = 0, not zero shear traction; docs/validation.md §7e).
+    use mps_core::params::ViscousOperator;
+    assert_recorded(
+        "Laplacian rate",
+        surface_mode_rate(ViscousOperator::Laplacian),
+        0.5289,
+        2e-3,
+    );
+    assert_recorded(
+        "stress rate",
+        surface_mode_rate(ViscousOperator::Stress),
+        0.3302,
+        2e-3,
+    );
+}

@@ -56,6 +56,13 @@ enum Case {
         #[command(flatten)]
         sim: SimOpts,
     },
+    /// Surface mode a cos kx on a deep Newtonian layer (2-D, periodic, λ = 200 mm, μ =
+    /// 500 Pa·s): decay rate against the root of Lamb's (1932) frequency equation,
+    /// ρg/(2μk) = 0.312 1/s in the creeping limit. `[case]` keys: docs/validation.md §7e.
+    SurfaceMode {
+        #[command(flatten)]
+        sim: SimOpts,
+    },
 }
 
 /// One point of the dam-break front against Martin & Moyce.
@@ -147,6 +154,7 @@ pub fn run(args: ValidateArgs) -> Result<()> {
             3 => super::validate_viscous::trouton::<3>(&sim),
             _ => bail!("--dim must be 2 or 3, got {dim}"),
         },
+        Case::SurfaceMode { sim } => super::validate_viscous::surface_mode(&sim),
     }
 }
 

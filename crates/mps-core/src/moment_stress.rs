@@ -25,7 +25,6 @@
 //! lattice the fit is c_i(e)/c = 0.87 along the axes and 1.17 along the diagonals.
 
 use crate::kernel::weight;
-use crate::moment_laplacian::solve_small;
 use crate::operators::{Stencil, MIN_LEN};
 use crate::vecn::Vector;
 use rayon::prelude::*;
@@ -299,12 +298,40 @@ pub(crate) fn quartics_mirrored<const D: usize>(
                 m[p][p] += eps;
                 b[p] += eps * scale * iso_q[p];
             }
-            match solve_small(&mut m, &mut b, n) {
+            match solve_spd(&mut m, &b, n) {
                 Some(a) if within(dirs, &a, &basis, c) => a,
                 _ => iso,
             }
         })
         .collect()
+}
+
+/// Cholesky solve of the symmetric positive definite leading n × n block of `a` (its
+/// lower triangle is overwritten by the factor); None if a pivot is not positive beyond
+/// round-off (1e-12 of the largest diagonal entry). The moment matrix is a Gram matrix
+/// plus the Tikhonov term, so it is SPD: half the flops of an elimination, no pivoting.
+fn solve_spd<const N: usize>(a: &mut [[f64; N]; N], b: &[f64; N], n: usize) -> Option<[f64; N]> {
+    let scale = (0..n).map(|k| a[k][k]).fold(0.0, f64::max);
+    for k in 0..n {
+        let d = a[k][k] - (0..k).map(|c| a[k][c] * a[k][c]).sum::<f64>();
+        if d.is_nan() || d <= 1e-12 * scale {
+            return None;
+        }
+        let l = d.sqrt();
+        a[k][k] = l;
+        for r in k + 1..n {
+            let s = a[r][k] - (0..k).map(|c| a[r][c] * a[k][c]).sum::<f64>();
+            a[r][k] = s / l;
+        }
+    }
+    let mut x = [0.0; N];
+    for k in 0..n {
+        x[k] = (b[k] - (0..k).map(|c| a[k][c] * x[c]).sum::<f64>()) / a[k][k];
+    }
+    for k in (0..n).rev() {
+        x[k] = (x[k] - (k + 1..n).map(|r| a[r][k] * x[r]).sum::<f64>()) / a[k][k];
+    }
+    Some(x)
 }
 
 /// Whether c_i(e_ij)/c lies within 1 ± [`MAX_DEVIATION`] at every included neighbour
@@ -342,6 +369,30 @@ mod tests {
         assert_eq!(iso4(&[4u8, 0, 0]), 3.0);
         assert_eq!(iso4(&[2u8, 2, 0]), 1.0);
         assert_eq!(iso4(&[2u8, 1, 1]), 0.0);
+    }
+
+    #[test]
+    fn the_spd_solve_matches_the_elimination() {
+        // A 15 × 15 Gram matrix of random-ish vectors plus a ridge.
+        let mut a = [[0.0; MAX_TERMS]; MAX_TERMS];
+        for p in 0..15 {
+            for q in 0..15 {
+                a[p][q] = (0..20)
+                    .map(|t| ((p * 7 + t * 3) as f64).sin() * ((q * 7 + t * 3) as f64).sin())
+                    .sum::<f64>()
+                    + if p == q { 0.1 } else { 0.0 };
+            }
+        }
+        let b: [f64; MAX_TERMS] = std::array::from_fn(|k| (k as f64).cos());
+        let x = solve_spd(&mut a.clone(), &b, 15).unwrap();
+        let y = crate::moment_laplacian::solve_small(&mut a.clone(), &mut b.clone(), 15).unwrap();
+        for k in 0..15 {
+            assert!((x[k] - y[k]).abs() < 1e-10 * y[k].abs().max(1.0), "{k}");
+        }
+        // Not positive definite: refused.
+        let mut neg = a;
+        neg[3][3] = -1.0;
+        assert!(solve_spd(&mut neg, &b, 15).is_none());
     }
 
     #[test]

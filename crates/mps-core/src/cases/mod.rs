@@ -4,4 +4,5 @@
 pub mod dambreak;
 pub mod hydrostatic;
 pub mod poiseuille;
+pub mod squeeze;
 pub mod trouton;

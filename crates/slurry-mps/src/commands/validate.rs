@@ -56,6 +56,19 @@ enum Case {
         #[command(flatten)]
         sim: SimOpts,
     },
+    /// Newtonian block (μ = 1000 Pa·s, half-width 50 mm, gap 25 mm) squeezed at g = 0
+    /// between free-slip plates closing at 25 mm/s (ε̇ = 1 1/s, Re = 6e-4): the plate
+    /// force against the exact pure-extension 4 μ ε̇ · 2W (2-D, N/m) or 3 μ ε̇ (2W)² (3-D,
+    /// N) at the instantaneous gap, over 0.005–0.02 s. Δt ≤ 5e-5 s and the PPE on its
+    /// divergence source alone unless the config says otherwise (`[case] time_step`,
+    /// `ppe_density_weight`). Default spacing 1.25 mm (2-D), 2.5 mm (3-D).
+    Squeeze {
+        /// Dimension (2 or 3).
+        #[arg(long, default_value_t = 2)]
+        dim: usize,
+        #[command(flatten)]
+        sim: SimOpts,
+    },
 }
 
 /// One point of the dam-break front against Martin & Moyce.
@@ -145,6 +158,11 @@ pub fn run(args: ValidateArgs) -> Result<()> {
         Case::Trouton { dim, sim } => match dim {
             2 => super::validate_viscous::trouton::<2>(&sim),
             3 => super::validate_viscous::trouton::<3>(&sim),
+            _ => bail!("--dim must be 2 or 3, got {dim}"),
+        },
+        Case::Squeeze { dim, sim } => match dim {
+            2 => super::validate_viscous::squeeze::<2>(&sim),
+            3 => super::validate_viscous::squeeze::<3>(&sim),
             _ => bail!("--dim must be 2 or 3, got {dim}"),
         },
     }

@@ -4,7 +4,7 @@
 use super::validate::solver_with_spacing;
 use crate::common::{drive, load_config, write_csv, write_summary, RunSummary, SimOpts, WithRun};
 use anyhow::Result;
-use mps_core::cases::trouton;
+use mps_core::cases::{squeeze, trouton};
 use mps_core::SolverParams;
 use serde::Serialize;
 
@@ -83,6 +83,111 @@ pub fn trouton<const D: usize>(opts: &SimOpts) -> Result<()> {
         res.top_speed_error_percent,
         res.effective_trouton_ratio,
         trouton::TroutonConfig::trouton_ratio::<D>()
+    );
+    Ok(())
+}
+
+/// Summary of the lubricated squeeze: forces in N/m (2-D, per metre of depth) or N (3-D).
+#[derive(Serialize)]
+struct SqueezeSummary {
+    case: &'static str,
+    dim: usize,
+    spacing_m: f64,
+    half_width_m: f64,
+    gap_m: f64,
+    viscosity_pa_s: f64,
+    closing_speed_m_s: f64,
+    max_dt_s: Option<f64>,
+    ppe_density_weight: f64,
+    reynolds: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    force_n_per_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    exact_force_n_per_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    force_n: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    exact_force_n: Option<f64>,
+    force_error_percent: f64,
+    force_ratio_scatter_percent: f64,
+    window_samples: usize,
+}
+
+/// The lubricated squeeze between free-slip plates at g = 0.
+pub fn squeeze<const D: usize>(opts: &SimOpts) -> Result<()> {
+    opts.init_threads()?;
+    let default_spacing = if D == 2 { 0.00125 } else { 0.0025 };
+    let cfg = load_config::<squeeze::SqueezeConfig>(
+        opts.config.as_deref(),
+        SolverParams {
+            spacing: default_spacing,
+            ..Default::default()
+        },
+    )?;
+    let solver = solver_with_spacing(cfg.solver, opts);
+    let case = cfg.case;
+    let mut sim = case.build::<D>(&solver)?;
+    let mut probe = squeeze::PlateForceProbe {
+        end_s: case.end_time,
+        average_from_s: case.measure_from,
+        ..Default::default()
+    };
+    let stats = drive(&mut sim, &mut probe, opts, &format!("squeeze {D}D"))?;
+    let res = squeeze::evaluate::<D>(&probe, &case);
+    let rows: Vec<Vec<f64>> = probe
+        .series
+        .iter()
+        .map(|s| vec![s.t_s, s.gap_m, s.force, case.exact_force::<D>(s.gap_m)])
+        .collect();
+    let unit = if D == 2 { "n_per_m" } else { "n" };
+    write_csv(
+        opts.out_dir(),
+        "plate_force.csv",
+        &[
+            "t_s".to_string(),
+            "gap_m".to_string(),
+            format!("force_{unit}"),
+            format!("exact_force_{unit}"),
+        ],
+        &rows,
+    )?;
+    let per_m = |v: f64| (D == 2).then_some(v);
+    let total = |v: f64| (D == 3).then_some(v);
+    let summary = WithRun {
+        summary: SqueezeSummary {
+            case: "squeeze",
+            dim: D,
+            spacing_m: solver.spacing,
+            half_width_m: case.half_width,
+            gap_m: case.gap,
+            viscosity_pa_s: case.viscosity,
+            closing_speed_m_s: case.closing_speed,
+            max_dt_s: sim.params().max_dt,
+            ppe_density_weight: sim.params().ppe.density_weight,
+            reynolds: res.reynolds,
+            force_n_per_m: per_m(res.force),
+            exact_force_n_per_m: per_m(res.exact_force),
+            force_n: total(res.force),
+            exact_force_n: total(res.exact_force),
+            force_error_percent: res.force_error_percent,
+            force_ratio_scatter_percent: res.force_ratio_scatter_percent,
+            window_samples: res.samples,
+        },
+        run: RunSummary::new(&stats, sim.particles().len(), sim.steps()),
+    };
+    write_summary(opts.out_dir(), &summary)?;
+    println!(
+        "Squeeze {D}-D, l0 = {} m, {} particles, {} steps, {:.1} s wall, Re = {:.2e}",
+        solver.spacing,
+        sim.particles().len(),
+        sim.steps(),
+        stats.wall_time_s,
+        res.reynolds
+    );
+    let unit = if D == 2 { "N/m" } else { "N" };
+    println!(
+        "  plate force {:.4} {unit}, exact {:.4} {unit} ({:+.2} %, scatter {:.2} %)",
+        res.force, res.exact_force, res.force_error_percent, res.force_ratio_scatter_percent
     );
     Ok(())
 }

@@ -549,3 +549,48 @@ fn trouton_column_resists_extension_with_the_stress_operator() {
         2e-3,
     );
 }
+
+fn squeeze_error(operator: mps_core::params::ViscousOperator) -> f64 {
+    use mps_core::cases::squeeze;
+    let cfg = squeeze::SqueezeConfig::default();
+    let mut params = SolverParams {
+        spacing: 0.000625,
+        ..Default::default()
+    };
+    params.viscous.operator = operator;
+    let mut sim = cfg.build::<2>(&params).expect("build");
+    let mut probe = squeeze::PlateForceProbe {
+        end_s: cfg.end_time,
+        average_from_s: cfg.measure_from,
+        ..Default::default()
+    };
+    quiet(&mut sim, &mut probe);
+    squeeze::evaluate::<2>(&probe, &cfg).force_error_percent
+}
+
+#[test]
+#[ignore = "slow validation: two 2-D lubricated squeezes, 400 steps each (about 20 s on 2 shared cores)"]
+fn lubricated_squeeze_force_with_both_viscous_operators() {
+    // Half-width 50 mm, gap 25 mm (the upper half modelled, 20 particles across it at
+    // l0 = 0.625 mm), μ = 1000 Pa·s, closing at 25 mm/s (ε̇ = 1 1/s, Re = 6.25e-4),
+    // Δt = 5e-5 s, divergence-only PPE; the plate force over 0.005–0.02 s against the
+    // exact 4 μ ε̇ · 2W at the instantaneous gap (docs/validation.md §7e, recorded
+    // values). The Laplacian's free sides carry μ ∂u/∂n = 0 (continuum: half the force).
+    // The stress operator does NOT meet the 5 %: it converges towards the exact
+    // force (−34 / −27 / −17 / −11 % at l0 = 2.5 / 1.25 / 0.625 / 0.3125 mm), so only
+    // that it beats the Laplacian is asserted beyond the recorded values.
+    use mps_core::params::ViscousOperator;
+    let lap = squeeze_error(ViscousOperator::Laplacian);
+    let stress = squeeze_error(ViscousOperator::Stress);
+    assert_recorded("Laplacian force error %", lap, LAPLACIAN_SQUEEZE, 2e-3);
+    assert_recorded("stress force error %", stress, STRESS_SQUEEZE, 2e-3);
+    assert!(
+        stress.abs() < lap.abs(),
+        "stress {stress} %, Laplacian {lap} %"
+    );
+}
+
+/// Recorded force errors (%) of the 0.625 mm squeeze.
+const LAPLACIAN_SQUEEZE: f64 = -60.070;
+/// See [`LAPLACIAN_SQUEEZE`].
+const STRESS_SQUEEZE: f64 = -17.067;

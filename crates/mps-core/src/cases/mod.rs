@@ -4,5 +4,6 @@
 pub mod dambreak;
 pub mod hydrostatic;
 pub mod poiseuille;
+pub mod squeeze;
 pub mod surface_mode;
 pub mod trouton;

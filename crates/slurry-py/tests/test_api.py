@@ -159,8 +159,12 @@ def _interrupted(code, tmp_path, after_s):
     import signal
     import sys
 
+    # A shell starts background jobs with SIGINT ignored, and Python installs its
+    # KeyboardInterrupt handler only where SIGINT has its default action: restore it in
+    # the child, so the test sees what a user's Ctrl-C does however the suite was started.
     p = subprocess.Popen([sys.executable, "-c", code], cwd=tmp_path,
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(after_s)
     assert p.poll() is None, "the call ended before the signal"
     p.send_signal(signal.SIGINT)

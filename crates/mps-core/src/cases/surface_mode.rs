@@ -71,6 +71,13 @@ impl SurfaceModeConfig {
     /// Range checks, for particle spacing `spacing` (m) and gravity `g` (m/s²).
     pub fn validate(&self, spacing: f64, g: f64) -> Result<(), ParamError> {
         check_range("wavelength", self.wavelength, 0.0, f64::INFINITY, false)?;
+        if spacing * 16.0 > self.wavelength {
+            return Err(ParamError::new(
+                "spacing",
+                spacing,
+                "at most a sixteenth of the wavelength",
+            ));
+        }
         check_range(
             "depth",
             self.depth,
@@ -89,13 +96,6 @@ impl SurfaceModeConfig {
         check_range("viscosity", self.viscosity, 0.0, f64::INFINITY, false)?;
         check_range("end_time", self.end_time, 0.0, f64::INFINITY, false)?;
         check_range("fit_from", self.fit_from, 0.0, self.end_time, false)?;
-        if spacing * 16.0 > self.wavelength {
-            return Err(ParamError::new(
-                "spacing",
-                spacing,
-                "at most a sixteenth of the wavelength",
-            ));
-        }
         let creeping = self.inertia_number(g);
         if creeping.is_nan() || creeping >= 0.1 {
             return Err(ParamError::new(

@@ -176,25 +176,31 @@ pub fn run(args: ValidateArgs) -> Result<()> {
     }
 }
 
-pub(super) fn solver_with_spacing(mut s: SolverParams, opts: &SimOpts) -> SolverParams {
-    if let Some(l0) = opts.spacing {
-        s.spacing = l0;
-    }
-    s
-}
-
-fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
+/// The case and solver settings of a validation run: the threads set, the `--config`
+/// file read (the case's defaults and `default_spacing` (m) where it is silent), and
+/// `--spacing` applied.
+pub(super) fn case_and_solver<C: serde::de::DeserializeOwned + Default>(
+    opts: &SimOpts,
+    default_spacing: f64,
+) -> Result<(C, SolverParams)> {
     opts.init_threads()?;
-    let default_spacing = if D == 2 { 0.0025 } else { 0.01 };
-    let cfg = load_config::<dambreak::DamBreakConfig>(
+    let cfg = load_config::<C>(
         opts.config.as_deref(),
         SolverParams {
             spacing: default_spacing,
             ..Default::default()
         },
     )?;
-    let solver = solver_with_spacing(cfg.solver, opts);
-    let case = cfg.case;
+    let mut solver = cfg.solver;
+    if let Some(l0) = opts.spacing {
+        solver.spacing = l0;
+    }
+    Ok((cfg.case, solver))
+}
+
+fn dam<const D: usize>(opts: &SimOpts) -> Result<()> {
+    let (case, solver) =
+        case_and_solver::<dambreak::DamBreakConfig>(opts, if D == 2 { 0.0025 } else { 0.01 })?;
     let mut sim = case.build::<D>(&solver)?;
     let g = mps_core::vecn::norm(&sim.gravity());
     let ts = case.time_scale(g);
@@ -285,17 +291,8 @@ fn print_shift_and_speed(shifted_percent: f64, speed: Option<f64>) {
 }
 
 fn hydro<const D: usize>(opts: &SimOpts) -> Result<()> {
-    opts.init_threads()?;
-    let default_spacing = if D == 2 { 0.01 } else { 0.02 };
-    let cfg = load_config::<hydrostatic::HydrostaticConfig>(
-        opts.config.as_deref(),
-        SolverParams {
-            spacing: default_spacing,
-            ..Default::default()
-        },
-    )?;
-    let solver = solver_with_spacing(cfg.solver, opts);
-    let case = cfg.case;
+    let (case, solver) =
+        case_and_solver::<hydrostatic::HydrostaticConfig>(opts, if D == 2 { 0.01 } else { 0.02 })?;
     let mut sim = case.build::<D>(&solver)?;
     let mut probe = hydrostatic::PressureProbe {
         end_s: case.end_time,
@@ -349,16 +346,7 @@ fn hydro<const D: usize>(opts: &SimOpts) -> Result<()> {
 }
 
 fn pois(opts: &SimOpts, ratio: Option<f64>, film: bool, half_width_mm: Option<f64>) -> Result<()> {
-    opts.init_threads()?;
-    let cfg = load_config::<poiseuille::PoiseuilleConfig>(
-        opts.config.as_deref(),
-        SolverParams {
-            spacing: 0.00025,
-            ..Default::default()
-        },
-    )?;
-    let solver = solver_with_spacing(cfg.solver, opts);
-    let mut case = cfg.case;
+    let (mut case, solver) = case_and_solver::<poiseuille::PoiseuilleConfig>(opts, 0.00025)?;
     if let Some(r) = ratio {
         case.viscosity_ratio = r;
     }

@@ -1,11 +1,10 @@
 //! `slurry-mps validate trouton|squeeze|surface-mode`: the viscous stress operator against the
 //! extensional-flow and free-surface references (docs/validation.md §7e).
 
-use super::validate::solver_with_spacing;
-use crate::common::{drive, load_config, write_csv, write_summary, RunSummary, SimOpts, WithRun};
+use super::validate::case_and_solver;
+use crate::common::{drive, write_csv, write_summary, RunSummary, SimOpts, WithRun};
 use anyhow::Result;
 use mps_core::cases::{squeeze, surface_mode, trouton};
-use mps_core::SolverParams;
 use serde::Serialize;
 
 /// Summary of the Trouton column.
@@ -26,17 +25,8 @@ struct TroutonSummary {
 
 /// The Trouton column.
 pub fn trouton<const D: usize>(opts: &SimOpts) -> Result<()> {
-    opts.init_threads()?;
-    let default_spacing = if D == 2 { 0.0025 } else { 0.005 };
-    let cfg = load_config::<trouton::TroutonConfig>(
-        opts.config.as_deref(),
-        SolverParams {
-            spacing: default_spacing,
-            ..Default::default()
-        },
-    )?;
-    let solver = solver_with_spacing(cfg.solver, opts);
-    let case = cfg.case;
+    let (case, solver) =
+        case_and_solver::<trouton::TroutonConfig>(opts, if D == 2 { 0.0025 } else { 0.005 })?;
     let mut sim = case.build::<D>(&solver)?;
     let mut probe = trouton::TopSpeedProbe {
         end_s: case.end_time,
@@ -115,17 +105,8 @@ struct SqueezeSummary {
 
 /// The lubricated squeeze between free-slip plates at g = 0.
 pub fn squeeze<const D: usize>(opts: &SimOpts) -> Result<()> {
-    opts.init_threads()?;
-    let default_spacing = if D == 2 { 0.00125 } else { 0.0025 };
-    let cfg = load_config::<squeeze::SqueezeConfig>(
-        opts.config.as_deref(),
-        SolverParams {
-            spacing: default_spacing,
-            ..Default::default()
-        },
-    )?;
-    let solver = solver_with_spacing(cfg.solver, opts);
-    let case = cfg.case;
+    let (case, solver) =
+        case_and_solver::<squeeze::SqueezeConfig>(opts, if D == 2 { 0.00125 } else { 0.0025 })?;
     let mut sim = case.build::<D>(&solver)?;
     let mut probe = squeeze::PlateForceProbe {
         end_s: case.end_time,
@@ -212,16 +193,7 @@ struct SurfaceModeSummary {
 
 /// The surface-relaxation mode.
 pub fn surface_mode(opts: &SimOpts) -> Result<()> {
-    opts.init_threads()?;
-    let cfg = load_config::<surface_mode::SurfaceModeConfig>(
-        opts.config.as_deref(),
-        SolverParams {
-            spacing: 0.005,
-            ..Default::default()
-        },
-    )?;
-    let solver = solver_with_spacing(cfg.solver, opts);
-    let case = cfg.case;
+    let (case, solver) = case_and_solver::<surface_mode::SurfaceModeConfig>(opts, 0.005)?;
     let mut sim = case.build(&solver)?;
     let mut probe = surface_mode::AmplitudeProbe {
         wavelength: case.wavelength,

@@ -17,6 +17,7 @@
 pub mod boundary;
 pub mod cases;
 pub mod collision;
+pub mod divergence_penalty;
 pub mod domain;
 pub mod error;
 pub mod free_surface;

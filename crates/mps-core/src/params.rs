@@ -164,6 +164,14 @@ pub struct ViscousParams {
     /// is not yet the default: its comparison on the slurry runs is not complete
     /// (docs/decisions.md, "Viscous stress operator").
     pub operator: ViscousOperator,
+    /// Divergence penalty of the stress operator, κ = λ/μ (default 0: off; 10 in
+    /// `examples/viscous-stress.toml`): the implicit viscous step adds λ ∇(∇·u) with
+    /// λ_i = κ μ_i, discretised as the exact adjoint of the MPS divergence of the fluid
+    /// and its mirror images ([`crate::divergence_penalty`]), so the predictor carries
+    /// the pressure −λ ∇·u, whose natural condition at a free surface is zero total
+    /// traction, where the PPE holds p = 0. Only with `operator = "stress"`; 0 to 10⁴.
+    /// Measurements and the choice of κ: docs/decisions.md, "Divergence penalty".
+    pub bulk_penalty: f64,
 }
 
 /// The discrete viscous term of the implicit viscous step.
@@ -198,6 +206,7 @@ impl Default for ViscousParams {
             moment_corrected: true,
             coarse_cell: Some(5.0),
             operator: ViscousOperator::Laplacian,
+            bulk_penalty: 0.0,
         }
     }
 }
@@ -236,6 +245,14 @@ impl ViscousParams {
         check_range("viscous.rel_tol", self.rel_tol, 0.0, 1.0, false)?;
         if self.max_iter == 0 {
             return Err(ParamError::new("viscous.max_iter", 0, ">= 1"));
+        }
+        check_range("viscous.bulk_penalty", self.bulk_penalty, 0.0, 1e4, true)?;
+        if self.bulk_penalty > 0.0 && self.operator != ViscousOperator::Stress {
+            return Err(ParamError::new(
+                "viscous.bulk_penalty",
+                self.bulk_penalty,
+                "0 unless operator = \"stress\" (the Laplacian has no divergence penalty)",
+            ));
         }
         check_coarse_cell("viscous.coarse_cell", self.coarse_cell)
     }
@@ -618,6 +635,19 @@ mod tests {
         assert_eq!(ok.ppe.rel_tol, 1e-8);
         let e = toml::from_str::<SolverParams>("[ppe]\nrel_tolerance = 1e-8\n").unwrap_err();
         assert!(e.to_string().contains("rel_tolerance"), "{e}");
+    }
+
+    #[test]
+    fn the_divergence_penalty_needs_the_stress_operator() {
+        let ok: SolverParams =
+            toml::from_str("[viscous]\noperator = \"stress\"\nbulk_penalty = 10\n").unwrap();
+        ok.validate(2).unwrap();
+        assert_eq!(ok.viscous.bulk_penalty, 10.0);
+        let lap: SolverParams = toml::from_str("[viscous]\nbulk_penalty = 10\n").unwrap();
+        assert_eq!(lap.validate(2).unwrap_err().field, "viscous.bulk_penalty");
+        let neg: SolverParams =
+            toml::from_str("[viscous]\noperator = \"stress\"\nbulk_penalty = -1\n").unwrap();
+        assert_eq!(neg.validate(2).unwrap_err().field, "viscous.bulk_penalty");
     }
 
     #[test]

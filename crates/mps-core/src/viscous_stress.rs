@@ -36,6 +36,7 @@
 //! and solved by CG with Jacobi, or the two-level preconditioner with one aggregate per
 //! cell and component.
 
+use crate::divergence_penalty::{DivergencePenalty, Penalised};
 use crate::kernel::weight;
 use crate::linalg::{CgParams, RowMap, SolveWorkspace, SolverError};
 use crate::mirror::{reflect, Reflections};
@@ -59,7 +60,13 @@ pub(crate) fn solve<const D: usize>(
 ) -> Result<ViscousInfo, SolverError> {
     let t0 = std::time::Instant::now();
     let c = StressCouplings::new(st, input, params, rows);
-    c.assemble(work);
+    let pen = (params.bulk_penalty > 0.0)
+        .then(|| DivergencePenalty::new(st, input, rows, c.re, params.bulk_penalty));
+    let pen_diag = pen
+        .as_ref()
+        .map(|p| p.diagonal_blocks())
+        .unwrap_or_default();
+    c.assemble(work, &pen_diag);
     let rhs = c.right_hand_side();
     let mut info = ViscousInfo {
         assembly_s: t0.elapsed().as_secs_f64(),
@@ -71,13 +78,28 @@ pub(crate) fn solve<const D: usize>(
         .coarse_cell
         .filter(|_| stiff(input, fluid, st.consts.l0))
         .map(|cell| cell * st.consts.l0);
-    work.precondition_blocked(coarse, D, |row| st.pos[rows.slot(row)]);
+    let pos = |row| st.pos[rows.slot(row)];
+    match pen {
+        None => work.precondition_blocked(coarse, D, pos),
+        Some(_) => work.aggregate_blocked(coarse, D, pos),
+    }
     let mut x: Vec<f64> = fluid.iter().flat_map(|&i| out[i as usize]).collect();
     let cg = CgParams {
         rel_tol: params.rel_tol,
         max_iter: params.max_iter,
     };
-    let r = work.solve(&rhs, &mut x, &cg)?;
+    let r = match &pen {
+        None => work.solve(&rhs, &mut x, &cg)?,
+        Some(p) => work.solve_pairs_with(|a, m, ws| {
+            let op = Penalised {
+                a,
+                pen: p,
+                diag: &pen_diag,
+            };
+            m.build(&op);
+            crate::linalg::cg(&op, &rhs, &mut x, &cg, m.get(), ws)
+        })?,
+    };
     info.iterations = r.iterations;
     info.residual = r.residual;
     for (row, &i) in fluid.iter().enumerate() {
@@ -264,7 +286,7 @@ impl<'a, const D: usize> StressCouplings<'a, D> {
     /// (the off-diagonal blocks −b e eᵀ are never stored).
     ///
     /// [`PairMatrix`]: crate::linalg::PairMatrix
-    fn assemble(&self, work: &mut SolveWorkspace) {
+    fn assemble(&self, work: &mut SolveWorkspace, extra: &[[[f64; D]; D]]) {
         let (input, rows) = (self.input, self.rows);
         work.assemble_pairs(rows.len(), D, |row, w| {
             let i = rows.slot(row);
@@ -303,7 +325,7 @@ impl<'a, const D: usize> StressCouplings<'a, D> {
             });
             for k in 0..D {
                 for m in 0..D {
-                    *w.diag(k, m) = diag[k][m];
+                    *w.diag(k, m) = diag[k][m] + extra.get(row).map_or(0.0, |b| b[k][m]);
                 }
             }
         });

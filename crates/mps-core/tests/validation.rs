@@ -509,14 +509,18 @@ fn couette(slip: mps_core::params::WallSlip) -> (f64, f64) {
 }
 
 fn trouton_ratio(operator: mps_core::params::ViscousOperator) -> f64 {
-    use mps_core::cases::trouton;
-    let cfg = trouton::TroutonConfig::default();
     let mut params = SolverParams {
         spacing: 0.0025,
         ..Default::default()
     };
     params.viscous.operator = operator;
-    let mut sim = cfg.build::<2>(&params).expect("build");
+    trouton_ratio_with(&params)
+}
+
+fn trouton_ratio_with(params: &SolverParams) -> f64 {
+    use mps_core::cases::trouton;
+    let cfg = trouton::TroutonConfig::default();
+    let mut sim = cfg.build::<2>(params).expect("build");
     let mut probe = trouton::TopSpeedProbe {
         end_s: cfg.end_time,
         average_from_s: cfg.measure_from,
@@ -548,6 +552,26 @@ fn trouton_column_resists_extension_with_the_stress_operator() {
         3.460,
         2e-3,
     );
+}
+
+#[test]
+#[ignore = "slow validation: two 2-D Trouton columns at 5 mm for 0.6 s (about 6 s)"]
+fn trouton_column_meets_the_slender_limit_with_the_divergence_penalty() {
+    // The column above at l0 = 5 mm (W/l0 = 10), stress operator without and with the
+    // divergence penalty κ = λ/μ = 10 (docs/decisions.md, "Divergence penalty"):
+    // recorded T_eff 3.293 (+21.5 % in speed) and 4.114 (−2.8 %); exact T = 4, the
+    // slender limit itself O((W/H)²) = 1/16 off.
+    use mps_core::params::ViscousOperator;
+    let mut params = SolverParams {
+        spacing: 0.005,
+        ..Default::default()
+    };
+    params.viscous.operator = ViscousOperator::Stress;
+    assert_recorded("stress T", trouton_ratio_with(&params), 3.293, 2e-3);
+    params.viscous.bulk_penalty = 10.0;
+    let t = trouton_ratio_with(&params);
+    assert_recorded("stress + penalty T", t, 4.114, 2e-3);
+    assert!((t - 4.0).abs() / 4.0 < 0.05, "T_eff {t} against 4");
 }
 
 fn squeeze_error(operator: mps_core::params::ViscousOperator) -> f64 {

@@ -138,6 +138,38 @@ fn stiff_slump_holds_its_height_with_the_stress_operator() {
     );
 }
 
+/// The quasi-static slump with the divergence penalty (docs/validation.md §7e,
+/// docs/decisions.md "Divergence penalty"): τy = 250 Pa, η = 30 Pa·s, quarter model at
+/// 6 mm to the arrest, stress operator with κ = λ/μ = 10. Recorded 66.3 mm (52.3 mm
+/// without the penalty); Pashias et al. (1996) 69.6 mm for the 80 mm cylinder (68.5 mm
+/// for the 78 mm fill of 6 mm particles, 65.6 mm with our von Mises criterion).
+#[test]
+#[ignore = "slow validation: 3-D quarter slump at 6 mm to its arrest (about 35 s on 2 shared cores)"]
+fn slump_with_the_divergence_penalty_is_within_ten_percent_of_pashias() {
+    let mut cfg = bingham(250.0, 30.0);
+    cfg.stop.max_time_s = 8.0;
+    let mut params = SolverParams {
+        spacing: 0.006,
+        ..Default::default()
+    };
+    params.viscous.operator = mps_core::params::ViscousOperator::Stress;
+    params.viscous.bulk_penalty = 10.0;
+    let out = run_flow::<3>(&cfg, &params, &RunOptions::default(), &mut |_| {}).unwrap();
+    let h = out.result.center_height_m * 1e3;
+    eprintln!("centre height {h:.2} mm at {:.3} s", out.result.end_time_s);
+    assert!(
+        (h - RECORDED_PENALTY_SLUMP_MM).abs() < 0.4,
+        "centre height {h:.2} mm (recorded {RECORDED_PENALTY_SLUMP_MM})"
+    );
+    assert!(
+        (h - 69.6).abs() / 69.6 < 0.10,
+        "{h:.2} mm against Pashias 69.6"
+    );
+}
+
+/// Centre height (mm) of [`slump_with_the_divergence_penalty_is_within_ten_percent_of_pashias`].
+const RECORDED_PENALTY_SLUMP_MM: f64 = 66.3;
+
 /// The quasi-static slump protocol (docs/validation.md §7e): τy = 250 Pa with η = 100
 /// Pa·s (inertia out) and γ̇c = 0.005 1/s (the bi-viscosity creep ten times slower than the
 /// paper's), the full model at 6 mm (a 78 mm fill), the stress operator, read at 2 s.

@@ -295,6 +295,7 @@ pub(super) fn direction<A: Operator>(
     p: &mut [f64],
     q: &mut [f64],
 ) -> f64 {
+    a.prepare(z);
     let pq_parts: Vec<f64> = q
         .par_chunks_mut(CHUNK)
         .zip(p.par_chunks_mut(CHUNK))

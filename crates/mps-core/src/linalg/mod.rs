@@ -27,4 +27,4 @@ pub use lockstep::{cg_lockstep, System, MAX_SYSTEMS};
 pub use operator::{product, Operator};
 pub use pair_matrix::{NodeWriter, PairMatrix};
 pub use precond::{Aggregates, Jacobi, Preconditioner, TwoLevel};
-pub use system::{RowMap, SolveWorkspace};
+pub use system::{Preconditioners, RowMap, SolveWorkspace};

@@ -21,6 +21,10 @@ pub trait Operator: Sync {
     /// value is formed in a fixed order, so results do not depend on the thread count.
     fn chunk_product(&self, c: usize, x: &[f64], f: impl FnMut(usize, f64));
 
+    /// Called once with `x` before the chunk products of A x (an operator whose rows
+    /// need a whole-vector pass first forms it here); nothing by default.
+    fn prepare(&self, _x: &[f64]) {}
+
     /// `f(column, value)` for every stored entry of row `i`, the diagonal entry
     /// included (the preconditioners' set-up).
     fn row_entries(&self, i: usize, f: impl FnMut(u32, f64));
@@ -45,6 +49,7 @@ pub trait Operator: Sync {
 /// y = A x, chunk by chunk in parallel.
 pub fn product<A: Operator>(a: &A, x: &[f64], y: &mut [f64]) {
     assert_eq!(y.len(), a.n());
+    a.prepare(x);
     y.par_chunks_mut(CHUNK)
         .enumerate()
         .for_each(|(c, yc)| a.chunk_product(c, x, |o, v| yc[o] = v));

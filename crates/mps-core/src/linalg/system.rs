@@ -209,12 +209,29 @@ impl SolveWorkspace {
         block: usize,
         pos: impl Fn(usize) -> [f64; D] + Sync,
     ) {
+        self.aggregate_blocked(coarse_cell, block, pos);
+        self.build_preconditioner(coarse_cell.is_some());
+    }
+
+    /// The choice and aggregates of [`precondition_blocked`](Self::precondition_blocked)
+    /// without the build, for [`solve_pairs_with`](Self::solve_pairs_with), which builds
+    /// on its own operator.
+    pub fn aggregate_blocked<const D: usize>(
+        &mut self,
+        coarse_cell: Option<f64>,
+        block: usize,
+        pos: impl Fn(usize) -> [f64; D] + Sync,
+    ) {
         let n = self.rows();
         assert_eq!(n % block, 0, "rows not a multiple of the block");
         if let Some(h) = coarse_cell {
             self.aggregates.by_cells_blocked(n / block, block, pos, h);
         }
-        self.build_preconditioner(coarse_cell.is_some());
+        self.active = if coarse_cell.is_some() {
+            Active::TwoLevel
+        } else {
+            Active::Jacobi
+        };
     }
 
     /// Solve A x = b with the assembled matrix and its preconditioner, starting from `x`.
@@ -260,6 +277,41 @@ impl SolveWorkspace {
         })
     }
 
+    /// Solve with an operator built on the assembled pair matrix (e.g. the matrix plus a
+    /// matrix-free term): `run(pairs, preconditioners, CG vectors)` wraps the pair
+    /// matrix, builds the preconditioner that [`aggregate_blocked`](Self::aggregate_blocked)
+    /// chose on the wrapped operator ([`Preconditioners::build`]) and solves.
+    pub fn solve_pairs_with(
+        &mut self,
+        run: impl FnOnce(
+            &PairMatrix,
+            &mut Preconditioners<'_>,
+            &mut CgWorkspace,
+        ) -> Result<CgInfo, SolverError>,
+    ) -> Result<CgInfo, SolverError> {
+        assert_eq!(
+            self.stored,
+            Stored::Pairs,
+            "solve_pairs_with needs a pair matrix"
+        );
+        let Self {
+            pairs,
+            cg: work,
+            jacobi,
+            two_level,
+            aggregates,
+            active,
+            ..
+        } = self;
+        let mut set = Preconditioners {
+            jacobi,
+            two_level,
+            aggregates,
+            two: *active == Active::TwoLevel,
+        };
+        run(pairs, &mut set, &mut work[0])
+    }
+
     /// `f(CSR, pair matrix, preconditioner, CG vectors)` with the preconditioner that
     /// [`precondition`](Self::precondition) set up.
     fn with_preconditioner<R>(
@@ -289,5 +341,34 @@ impl SolveWorkspace {
             Active::TwoLevel => two_level,
         };
         f(matrix, pairs, m, work)
+    }
+}
+
+/// The preconditioners of a [`SolveWorkspace`], for [`SolveWorkspace::solve_pairs_with`]:
+/// Jacobi or two-level, as [`SolveWorkspace::aggregate_blocked`] chose.
+pub struct Preconditioners<'a> {
+    jacobi: &'a mut Jacobi,
+    two_level: &'a mut TwoLevel,
+    aggregates: &'a Aggregates,
+    two: bool,
+}
+
+impl Preconditioners<'_> {
+    /// Set up the chosen preconditioner for the operator `a`.
+    pub fn build<A: Operator>(&mut self, a: &A) {
+        if self.two {
+            self.two_level.build(a, self.aggregates);
+        } else {
+            self.jacobi.build(a);
+        }
+    }
+
+    /// The preconditioner set up by the last [`build`](Self::build).
+    pub fn get(&mut self) -> &mut dyn Preconditioner {
+        if self.two {
+            self.two_level
+        } else {
+            self.jacobi
+        }
     }
 }

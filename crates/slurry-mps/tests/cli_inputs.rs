@@ -52,6 +52,12 @@ fn validate_refuses_bad_configs() {
         "viscosity_ratio",
     );
     refused_keeping_output(&["validate", "hydrostatic", "--dim", "4"], None, "--dim");
+    // The divergence penalty is the stress operator's: refused with the Laplacian.
+    refused_keeping_output(
+        &["validate", "trouton"],
+        Some("[solver.viscous]\nbulk_penalty = 10\n"),
+        "viscous.bulk_penalty",
+    );
     refused_keeping_output(
         &["validate", "dambreak", "--resume", "/nonexistent/run"],
         None,

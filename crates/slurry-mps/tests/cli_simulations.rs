@@ -122,6 +122,35 @@ fn hydrostatic_and_poiseuille_values() {
     );
 }
 
+/// The stress operator's example configs, with and without the divergence penalty, on
+/// a coarse Trouton column (W/l0 = 5, 180 particles, 376 steps; exact T = 4):
+/// `slurry-mps validate trouton --dim 2 --spacing 0.01 --config
+/// examples/viscous-stress[-penalty].toml` (recorded 2026-12-25).
+#[test]
+fn the_viscous_stress_examples_run_with_their_operators() {
+    for (file, t) in [
+        ("viscous-stress.toml", 3.0224228995132405),
+        ("viscous-stress-penalty.toml", 4.37252369436207),
+    ] {
+        let d = tmp("stress-example");
+        let cfg = common::example(file);
+        let v = run_summary(
+            &[
+                "validate",
+                "trouton",
+                "--dim",
+                "2",
+                "--spacing",
+                "0.01",
+                "--config",
+                &cfg,
+            ],
+            &d,
+        );
+        assert_at(&v, &["effective_trouton_ratio"], t, REPRODUCIBLE);
+    }
+}
+
 #[test]
 fn bench_json_has_the_contract_keys() {
     let out = run_ok(&[

@@ -168,8 +168,7 @@ impl<const D: usize> DivergencePenalty<D> {
     }
 
     /// The D × D diagonal block of K at row `row`: Σ_k λ_k B_ki B_kiᵀ over i's own row
-    /// (B_ii) and its neighbours' (B_ji = −Σ c_ij over the pair and its images, which
-    /// follow the pair in the list).
+    /// (B_ii) and the rows that hold column i ([`Self::rows_holding`]).
     pub(crate) fn diagonal_block(&self, row: usize) -> [[f64; D]; D] {
         let mut blk = [[0.0; D]; D];
         let mut add = |lambda: f64, v: &Vector<D>| {
@@ -180,22 +179,29 @@ impl<const D: usize> DivergencePenalty<D> {
             }
         };
         add(self.lambda[row], &self.own[row]);
+        self.rows_holding(row, |j, bji| add(self.lambda[j], bji));
+        blk
+    }
+
+    /// `f(j, B_ji)` for each row j ≠ `row` that holds column `row`: row `row`'s pair
+    /// columns, with B_ji = −Σ c over the pair and its images (which follow the pair in
+    /// the list), since c_ji = −c_ij and S c_kj' = −c_jk'.
+    fn rows_holding(&self, row: usize, mut f: impl FnMut(usize, &Vector<D>)) {
         let mut group: Option<(usize, Vector<D>)> = None;
         for (j, c, _) in self.pairs(row) {
             match &mut group {
-                Some((g, v)) if *g == j => (0..D).for_each(|k| v[k] += c[k]),
+                Some((g, v)) if *g == j => (0..D).for_each(|k| v[k] -= c[k]),
                 _ => {
-                    if let Some((g, v)) = group {
-                        add(self.lambda[g], &v);
+                    if let Some((g, v)) = &group {
+                        f(*g, v);
                     }
-                    group = Some((j, *c));
+                    group = Some((j, c.map(|v| -v)));
                 }
             }
         }
-        if let Some((g, v)) = group {
-            add(self.lambda[g], &v);
+        if let Some((g, v)) = &group {
+            f(*g, v);
         }
-        blk
     }
 
     /// The D × D diagonal blocks of K, one a row.
@@ -233,21 +239,7 @@ impl<const D: usize> DivergencePenalty<D> {
             }
         };
         emit(row, &self.own[row]);
-        let mut group: Option<(usize, Vector<D>)> = None;
-        for (j, c, _) in self.pairs(row) {
-            match &mut group {
-                Some((g, v)) if *g == j => (0..D).for_each(|k| v[k] -= c[k]),
-                _ => {
-                    if let Some((g, v)) = group {
-                        emit(g, &v);
-                    }
-                    group = Some((j, c.map(|v| -v)));
-                }
-            }
-        }
-        if let Some((g, v)) = group {
-            emit(g, &v);
-        }
+        self.rows_holding(row, emit);
     }
 
     /// (Bᵀ q) of row `row`'s D components: an image pair's c enters unreflected, as

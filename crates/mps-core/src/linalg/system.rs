@@ -82,6 +82,16 @@ enum Active {
     TwoLevel,
 }
 
+impl Active {
+    fn of(two_level: bool) -> Self {
+        if two_level {
+            Active::TwoLevel
+        } else {
+            Active::Jacobi
+        }
+    }
+}
+
 /// A matrix, its preconditioner and the CG vectors that a time loop keeps from one solve
 /// to the next: the viscous step and the PPE of a step run one after the other and share
 /// one, so a step allocates (and page-faults) nothing for them once the sizes have
@@ -151,6 +161,7 @@ impl SolveWorkspace {
 
     /// Jacobi, or two-level over the current aggregates, for the last assembled matrix.
     fn build_preconditioner(&mut self, two_level: bool) {
+        self.active = Active::of(two_level);
         let Self {
             matrix,
             pairs,
@@ -158,31 +169,18 @@ impl SolveWorkspace {
             jacobi,
             two_level: tl,
             aggregates,
-            active,
             ..
         } = self;
-        fn build<A: Operator>(
-            a: &A,
-            two: bool,
-            j: &mut Jacobi,
-            tl: &mut TwoLevel,
-            agg: &Aggregates,
-        ) {
-            if two {
-                tl.build(a, agg);
-            } else {
-                j.build(a);
-            }
-        }
-        match stored {
-            Stored::Csr => build(&*matrix, two_level, jacobi, tl, aggregates),
-            Stored::Pairs => build(&*pairs, two_level, jacobi, tl, aggregates),
-        }
-        *active = if two_level {
-            Active::TwoLevel
-        } else {
-            Active::Jacobi
+        let mut set = Preconditioners {
+            jacobi,
+            two_level: tl,
+            aggregates,
+            two: two_level,
         };
+        match stored {
+            Stored::Csr => set.build(&*matrix),
+            Stored::Pairs => set.build(&*pairs),
+        }
     }
 
     /// Set up the preconditioner of the assembled matrix: with `coarse_cell = Some(h)`
@@ -227,11 +225,7 @@ impl SolveWorkspace {
         if let Some(h) = coarse_cell {
             self.aggregates.by_cells_blocked(n / block, block, pos, h);
         }
-        self.active = if coarse_cell.is_some() {
-            Active::TwoLevel
-        } else {
-            Active::Jacobi
-        };
+        self.active = Active::of(coarse_cell.is_some());
     }
 
     /// Solve A x = b with the assembled matrix and its preconditioner, starting from `x`.
